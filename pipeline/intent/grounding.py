@@ -144,7 +144,13 @@ class EmbeddedConfig:
     occur in the close objects' names and phrases occur only in the leader's. At least
     one telling cue (not shared by all close objects) must exist; cues can only confirm
     the leader, never promote another object. A bare activity gets no such confirmation
-    (its verb is its only cue, as for the verb bonus).
+    (its verb is its only cue, as for the verb bonus). `workpiece_test`: when the close
+    objects all serve the request's opening verb ("cut my fringe": knife and scissors
+    both cut), the verb says nothing and dominates the sentence embedding, so the rest
+    of the request ("my fringe") is compared with the rest of each use phrase ("a
+    haircut", "bread"); an object whose workpiece leads by `margin` and fits at least
+    `workpiece_min_score` is taken. Phrases shared by several objects tie and so never
+    decide.
     """
 
     margin: float = 0.10  # top two objects closer than this -> ambiguous
@@ -157,6 +163,8 @@ class EmbeddedConfig:
     phrase_verbs: bool = True  # the opening verbs of use phrases may make it ask, never decide
     activity_test: bool = True  # a bare activity served by several scene objects -> ambiguous
     cue_agreement: bool = True  # a close call is decided when every lexical cue points at the leader
+    workpiece_test: bool = True  # a close call on a verb all close objects serve is decided by what it acts on
+    workpiece_min_score: float = 0.5  # the winning workpiece must fit at least this well
 
 
 class EmbeddedGrounder:
@@ -180,6 +188,7 @@ class EmbeddedGrounder:
             cache_dir = default_cache_dir()
         self._cache = PhraseBankCache(self.embedder, Path(cache_dir) if cache_dir else None)
         self._bank: np.ndarray | None = None
+        self._workpieces: np.ndarray | None = None
         phrases = self.lexicon.phrases
         self._objects = np.array([p.object for p in phrases])
         self._is_name = np.array([p.use is None for p in phrases], dtype=bool)
@@ -198,6 +207,11 @@ class EmbeddedGrounder:
         if self._bank is None:
             self._bank = self._cache.get([p.text for p in self.lexicon.phrases])
             self._generic = self._cache.get(list(GENERIC_PHRASES))
+            texts = [p.workpiece for p in self.lexicon.phrases]
+            todo = sorted({t for t in texts if t})
+            vecs = dict(zip(todo, self._cache.get(todo))) if todo else {}
+            zero = np.zeros(self._bank.shape[1], dtype=self._bank.dtype)
+            self._workpieces = np.stack([vecs.get(t, zero) for t in texts])
         return self._bank
 
     # ------------------------------------------------------------------ scoring
@@ -209,11 +223,25 @@ class EmbeddedGrounder:
         bank = self._phrase_vectors()
         todo = [t for t in dict.fromkeys(texts) if t]
         if not todo:
+            self._last_vectors = {}
             return tuple(None for _ in texts) + (None,)
         vecs = dict(zip(todo, self.embedder.encode(todo)))
+        self._last_vectors = vecs
         out = tuple((bank @ vecs[t]) if t else None for t in texts)
         generic = float((self._generic @ vecs[texts[0]]).max()) if texts[0] else None
         return out + (generic,)
+
+    def _workpiece_winner(self, vec: np.ndarray | None, close: Sequence[str]) -> str | None:
+        """The close object whose use phrases' workpieces fit the request's clearly best."""
+        if vec is None:
+            return None
+        self._phrase_vectors()
+        sims = self._workpieces @ vec
+        best = sorted(((float(sims[self._use_index[o]].max()) if self._use_index[o].size else 0.0, o) for o in close),
+                      reverse=True)
+        if best[0][0] >= self.config.workpiece_min_score and best[0][0] - best[1][0] >= self.config.margin:
+            return best[0][1]
+        return None
 
     def _scores(self, sims: np.ndarray | None, objects: Sequence[str]) -> dict[str, tuple[float, int]]:
         """Per object: best cosine over its phrases and the index of that phrase."""
@@ -273,6 +301,8 @@ class EmbeddedGrounder:
             pointers.append({o for o in close if self.lexicon.serves(o, verb)})
         for w in content_stems(text):
             pointers.append({o for o in close if w in self.lexicon.cue_words[o]})
+        if _INSIDE.search(text):  # "what you cook an omelette in": a vessel
+            pointers.append({o for o in close if o in self.lexicon.vessels})
         telling = [p for p in pointers if p and len(p) < len(close)]  # a cue every close object shares says nothing
         return bool(telling) and all(p == {leader} for p in telling)
 
@@ -299,7 +329,10 @@ class EmbeddedGrounder:
         content = request_content(clean.positive)
         core = strip_generic_head(content)
         residual = _remove_names(self.lexicon, content, named) if named else ""
-        full, core_sims, res_sims, generic = self._sims([content, core, residual])
+        core_words = core.split()
+        workpiece = " ".join(core_words[1:]) if cfg.workpiece_test and len(core_words) > 1 else ""
+        full, core_sims, res_sims, _, generic = self._sims([content, core, residual, workpiece])
+        workpiece_vec = self._last_vectors.get(workpiece) if workpiece else None
         sims = core_sims if core_sims is not None else full
         scores = self._scores(sims, open_ids)
         verb = core.split()[0] if core else ""
@@ -373,8 +406,15 @@ class EmbeddedGrounder:
                 cfg.cue_agreement and bare is None and self._cues_agree(core or content, verb, [o for o, v in zip(ranked, s) if s[0] - v < cfg.margin])
             ):
                 close = [o for o, v in zip(ranked, s) if s[0] - v < cfg.margin]
-                ambiguous, candidates = True, tuple(close)
-                reason = f"the request fits several objects: {', '.join(close)}"
+                winner = None
+                if bare is None and verb and all(self._serves(o, verb) for o in close):
+                    winner = self._workpiece_winner(workpiece_vec, close)
+                if winner is not None:
+                    chosen = winner
+                    confidence = float(probs[ranked.index(winner)])
+                else:
+                    ambiguous, candidates = True, tuple(close)
+                    reason = f"the request fits several objects: {', '.join(close)}"
             elif doubt != scores:
                 d_ranked = sorted(open_ids, key=lambda o: -doubt[o][0])
                 d_top = doubt[d_ranked[0]][0]
@@ -421,6 +461,10 @@ class EmbeddedGrounder:
             backend=self.name,
             elapsed_ms=round((time.perf_counter() - t0) * 1000.0, 3),
         )
+
+
+#: A request that ends on where things go: "the thing you cook eggs in", "what I drink from".
+_INSIDE = re.compile(r"\b(?:in|into|out of|from)(?: it)?$")
 
 
 def _remove_names(lexicon: Lexicon, text: str, objects: Sequence[str]) -> str:

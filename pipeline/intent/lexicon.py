@@ -58,6 +58,13 @@ class UsePhrase:
     human_part: str
     robot_part: str
 
+    @property
+    def workpiece(self) -> str:
+        """What a use phrase acts on, without its opening verb ("my hair" in "brush my
+        hair"); '' for names and one-word phrases."""
+        words = self.text.split()
+        return " ".join(words[1:]) if self.use is not None and len(words) > 1 else ""
+
 
 @dataclass(frozen=True)
 class Mention:
@@ -87,6 +94,7 @@ class Lexicon:
         self._name_re = re.compile(rf"\b({alternation})(?:s|es)?\b")
         self.phrases: tuple[UsePhrase, ...] = tuple(self._phrase_bank())
         self.parts: dict[str, tuple[str, ...]] = {o.id: o.parts for o in catalogue}
+        self.vessels = frozenset(o.id for o in catalogue if o.vessel)
         self.activities: dict[str, frozenset[str]] = {o.id: self._activities(o) for o in catalogue}
         self.cue_words: dict[str, frozenset[str]] = {o.id: self._cue_words(o.id) for o in catalogue}
         self._part_re: dict[str, re.Pattern[str]] = {}

@@ -1,7 +1,10 @@
 """The object catalogue: ids, names, synonyms, uses, parts and mesh recipes (pydantic).
 
 One YAML file per object in `protocols/objects/` (or one file holding an `objects:`
-list). Intent grounding reads names, synonyms and use phrases; the grasp stage reads
+list), plus optional `shared_uses:` files: uses that several objects customarily serve
+("open this parcel": knife and scissors), written once with every object that serves
+them, so that no object's phrasing of a shared use is closer than another's. Loading
+appends each shared use to each of its objects. Intent grounding reads names, synonyms and use phrases; the grasp stage reads
 parts and the mesh recipe. Validation refuses unknown parts, implausible sizes and
 user meshes whose label count does not match their faces, naming file and field.
 """
@@ -135,6 +138,16 @@ class UseSpec(_Strict):
     phrases: tuple[str, ...] = Field(min_length=1)
     human_part: str
     robot_part: str | None = None
+    shared_with: tuple[str, ...] = ()  # the other objects that serve it (from a shared use)
+
+
+class SharedUseSpec(_Strict):
+    """A use several objects customarily serve; `objects` maps each to the part the human
+    holds for it (null: that object's default human part)."""
+
+    verb: str
+    phrases: tuple[str, ...] = Field(min_length=1)
+    objects: dict[str, str | None] = Field(min_length=2)
 
 
 class ObjectSpec(_Strict):
@@ -148,6 +161,7 @@ class ObjectSpec(_Strict):
     uses: tuple[UseSpec, ...] = ()
     default_human_part: str | None = None
     default_robot_part: str | None = None
+    vessel: bool = False  # things are cooked, carried or drunk *in* it ("what you cook an omelette in")
     mesh: MeshSpec
 
     _source: Path | None = PrivateAttr(default=None)
@@ -313,11 +327,12 @@ def _entries(data: object, source: Path) -> list[tuple[object, str]]:
     raise ProtocolError(f"{source}: (top level): expected a mapping with an object entry")
 
 
-def load_object_file(path: str | Path) -> list[ObjectSpec]:
-    """Validate one catalogue file (a single object or an `objects:` list)."""
+def load_object_file(path: str | Path, data: object = None) -> list[ObjectSpec]:
+    """Validate one catalogue file (a single object or an `objects:` list); `data`: its
+    already-read YAML."""
     path = Path(path)
     out = []
-    for entry, prefix in _entries(read_yaml(path), path):
+    for entry, prefix in _entries(read_yaml(path) if data is None else data, path):
         try:
             spec = validate_model(ObjectSpec, entry, path)
         except ProtocolError as err:
@@ -350,8 +365,13 @@ def load_catalogue(path: str | Path | None = None, *, check_meshes: bool = True)
         raise ProtocolError(f"{root}: file not found")
     objects: dict[str, ObjectSpec] = {}
     where: dict[str, Path] = {}
+    shared: list[tuple[Path, int, SharedUseSpec]] = []
     for f in files:
-        for spec in load_object_file(f):
+        data = read_yaml(f)
+        if isinstance(data, dict) and "shared_uses" in data:
+            shared += [(f, i, u) for i, u in enumerate(load_shared_uses(f, data))]
+            continue
+        for spec in load_object_file(f, data):
             if spec.id in objects:
                 raise ProtocolError(f"{f}: id: object {spec.id!r} is already defined in {where[spec.id]}")
             objects[spec.id], where[spec.id] = spec, f
@@ -359,4 +379,55 @@ def load_catalogue(path: str | Path | None = None, *, check_meshes: bool = True)
                 from pipeline.objects.mesh import check_user_mesh
 
                 check_user_mesh(spec)
+    if shared and not objects:
+        raise ProtocolError(f"{root}: no object files (*.yaml) found")
+    for f, i, use in shared:
+        _attach_shared_use(objects, where, f, i, use)
     return Catalogue(objects, tuple(files))
+
+
+def load_shared_uses(path: Path, data: object) -> list[SharedUseSpec]:
+    """Validate a `shared_uses:` file (a list of `{verb, phrases, objects}`)."""
+    if not isinstance(data, dict) or not isinstance(data.get("shared_uses"), list):
+        raise ProtocolError(f"{path}: shared_uses: expected a list of shared uses")
+    unknown = set(data) - {"shared_uses", "schema"}
+    if unknown:
+        raise ProtocolError(f"{path}: (top level): unknown keys {sorted(unknown)}")
+    out = []
+    for i, item in enumerate(data["shared_uses"]):
+        try:
+            out.append(validate_model(SharedUseSpec, item, path))
+        except ProtocolError as err:
+            raise ProtocolError(str(err).replace(f"{path}: ", f"{path}: shared_uses.{i}.", 1)) from None
+    return out
+
+
+def _attach_shared_use(
+    objects: dict[str, ObjectSpec], where: dict[str, Path], path: Path, index: int, use: SharedUseSpec
+) -> None:
+    """Append a shared use to each of its objects, checking ids and parts."""
+    field = f"{path}: shared_uses.{index}.objects"
+    for oid, part in use.objects.items():
+        if oid not in objects:
+            raise ProtocolError(f"{field}: unknown object {oid!r}; known objects: {', '.join(sorted(objects))}")
+        spec = objects[oid]
+        human = part or spec.human_part
+        if human not in spec.parts:
+            raise ProtocolError(f"{field}.{oid}: unknown part {human!r}; parts of {oid} are {', '.join(spec.parts)}")
+        own = {normalise_phrase(p) for u in spec.uses for p in u.phrases}
+        clash = [p for p in use.phrases if normalise_phrase(p) in own]
+        if clash:
+            raise ProtocolError(
+                f"{field}.{oid}: phrase {clash[0]!r} is also one of {oid}'s own uses ({where[oid]}); "
+                "list it in one place"
+            )
+        others = tuple(o for o in use.objects if o != oid)
+        extra = UseSpec(verb=use.verb, phrases=use.phrases, human_part=human, shared_with=others)
+        updated = spec.model_copy(update={"uses": (*spec.uses, extra)})
+        updated._source = spec._source
+        objects[oid] = updated
+
+
+def normalise_phrase(text: str) -> str:
+    """Lower case, single spaces: how two phrases are compared for duplicates."""
+    return " ".join(text.lower().split())

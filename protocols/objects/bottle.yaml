@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: bottle
 name: Water bottle
-synonyms: [bottle, water bottle, drink bottle, plastic bottle, flask]
+synonyms: [bottle, water bottle, drink bottle, plastic bottle, flask, sports bottle, drinks bottle, bottle of water, canteen, thermos]
 parts:
   - name: body
     description: the wide part holding the liquid
@@ -9,17 +9,18 @@ parts:
     description: the narrow top with the cap
 uses:
   - verb: drink
-    phrases: [drink, drink some water, have a drink, quench my thirst, i am thirsty]
+    phrases: [drink from the bottle]
     human_part: body
   - verb: pour
-    phrases: [pour water, pour a glass, water the plants, fill my glass]
+    phrases: [pour a glass, fill my glass]
     human_part: body
   - verb: open
-    phrases: [open the bottle, take the cap off, carry the bottle by the neck]
+    phrases: [open the bottle, take the cap off, carry the bottle by the neck, unscrew the cap, twist the cap off]
     human_part: neck
   - verb: carry
-    phrases: [refill the bottle, take water on a hike, keep water with me]
+    phrases: [refill the bottle, take water on a hike, keep water with me, stay hydrated, fill up the bottle]
     human_part: body
+vessel: true
 mesh:
   recipe:
     - {part: body, shape: cylinder, radius: 0.033, length: 0.16, at: [0, 0, -0.03]}

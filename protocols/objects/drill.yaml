@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: drill
 name: Cordless drill
-synonyms: [drill, power drill, cordless drill, electric drill, drill driver]
+synonyms: [drill, power drill, cordless drill, electric drill, drill driver, drill gun, battery drill, power tool]
 parts:
   - name: handle
     description: the pistol grip with the battery at its foot
@@ -11,15 +11,9 @@ uses:
   - verb: drill
     phrases: [drill a hole, drill into the wall, make a hole, bore a hole]
     human_part: handle
-  - verb: drive
-    phrases: [drive a screw, screw this in, put up a shelf, assemble the furniture, tighten the screw]
-    human_part: handle
   - verb: change
     phrases: [change the bit, swap the drill bit, tighten the chuck]
     human_part: head
-  - verb: loosen
-    phrases: [unscrew this, take the screw out, remove the screws]
-    human_part: handle
 mesh:
   recipe:
     - {part: handle, shape: capsule, radius: 0.019, length: 0.13, at: [0, 0, -0.055]}

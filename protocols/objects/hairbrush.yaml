@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: hairbrush
 name: Hairbrush
-synonyms: [hairbrush, hair brush, brush, paddle brush, comb]
+synonyms: [hairbrush, hair brush, brush, paddle brush, comb, detangling brush]
 parts:
   - name: handle
     description: the grip
@@ -9,7 +9,7 @@ parts:
     description: the paddle with bristles
 uses:
   - verb: brush
-    phrases: [brush my hair, comb my hair, untangle my hair, do my hair]
+    phrases: [brush my hair, comb my hair, untangle my hair, do my hair, get the knots out of my hair, tidy my hair]
     human_part: handle
   - verb: style
     phrases: [style my hair, blow dry my hair, smooth my hair]

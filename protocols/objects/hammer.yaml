@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: hammer
 name: Hammer
-synonyms: [hammer, claw hammer, mallet, carpenter's hammer]
+synonyms: [hammer, claw hammer, mallet, carpenter's hammer, nail hammer]
 parts:
   - name: handle
     description: the long shaft held in the hand
@@ -9,7 +9,7 @@ parts:
     description: the steel head with face and claw
 uses:
   - verb: hammer
-    phrases: [hammer a nail, drive a nail, knock this in, nail the boards together, hang a picture]
+    phrases: [hammer a nail, drive a nail, knock this in, nail the boards together, hang a picture, bang in a nail, hit the nail, put up a picture frame]
     human_part: handle
   - verb: pull
     phrases: [pull out a nail, remove the nail, pry the nail out]
@@ -18,7 +18,7 @@ uses:
     phrases: [break this, smash the tile, tap it into place]
     human_part: handle
   - verb: fix
-    phrases: [fix the fence, repair the chair, assemble the furniture]
+    phrases: [fix the fence, repair the chair]
     human_part: handle
 mesh:
   recipe:

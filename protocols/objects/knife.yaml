@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: knife
 name: Kitchen knife
-synonyms: [knife, kitchen knife, chef's knife, bread knife, cutting knife, blade]
+synonyms: [knife, kitchen knife, chef's knife, bread knife, cutting knife, blade, cook's knife, paring knife, carving knife, vegetable knife, chopping knife]
 parts:
   - name: handle
     description: the grip behind the blade
@@ -9,16 +9,13 @@ parts:
     description: the sharp steel blade
 uses:
   - verb: cut
-    phrases: [cut bread, cut vegetables, cut the tomato, slice an apple, chop onions, cut some cheese, cut the string, cut the rope, cut the cable tie, cut the cake, carve the meat]
+    phrases: [cut bread, cut vegetables, cut the tomato, slice an apple, chop onions, cut some cheese, cut the cake, carve the meat, dice the onion, cut the fruit, cut a steak, fillet the fish, make a sandwich]
     human_part: handle
   - verb: spread
     phrases: [spread butter, spread jam, butter my toast]
     human_part: handle
   - verb: peel
     phrases: [peel a potato, peel the fruit, trim the fat]
-    human_part: handle
-  - verb: open
-    phrases: [open the package, cut open the box, cut the tape]
     human_part: handle
 mesh:
   recipe:

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: marker
 name: Marker pen
-synonyms: [marker, marker pen, felt pen, felt-tip pen, sharpie, highlighter, pen]
+synonyms: [marker, marker pen, felt pen, felt-tip pen, sharpie, highlighter, pen, magic marker, permanent marker, felt tip, whiteboard marker, texta]
 parts:
   - name: barrel
     description: the body of the pen
@@ -9,7 +9,7 @@ parts:
     description: the cap with its clip
 uses:
   - verb: write
-    phrases: [write a note, write on the whiteboard, sign this, take notes, jot something down, write my name on it]
+    phrases: [write a note, write on the whiteboard, sign this, take notes, jot something down, write my name on it, make a sign, write on the board]
     human_part: barrel
   - verb: draw
     phrases: [draw a picture, draw a line, sketch something, colour this in, doodle]

@@ -2,7 +2,7 @@
 # The first part is the one the human usually holds, the second the one the robot takes.
 id: mug
 name: Mug
-synonyms: [mug, cup, coffee mug, coffee cup, tea cup, teacup, mug of coffee]
+synonyms: [mug, cup, coffee mug, coffee cup, tea cup, teacup, mug of coffee, tea mug, travel mug]
 parts:
   - name: handle
     description: the loop on the side of the mug
@@ -10,10 +10,10 @@ parts:
     description: the cylindrical wall and bottom that hold the drink
 uses:
   - verb: drink
-    phrases: [drink coffee, drink tea, have a drink, have some coffee, sip my tea, drink from the mug, quench my thirst, i am thirsty]
+    phrases: [drink coffee, drink tea, have some coffee, sip my tea, drink from the mug, have a hot drink, drink hot chocolate]
     human_part: handle
   - verb: pour
-    phrases: [pour water, pour milk, pour coffee into it, fill it with water, fill the cup]
+    phrases: [pour milk, pour coffee into it, fill the cup]
     human_part: handle
   - verb: warm
     phrases: [warm my hands, hold it with both hands, wrap my hands around it]
@@ -21,6 +21,7 @@ uses:
   - verb: brew
     phrases: [make a cup of tea, make some coffee]
     human_part: handle
+vessel: true
 mesh:
   recipe:
     - {part: body, shape: tube, radius: 0.041, inner_radius: 0.0365, length: 0.095, at: [0, 0, 0]}

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: pan
 name: Frying pan
-synonyms: [pan, frying pan, kitchen pan, skillet, frypan, saucepan]
+synonyms: [pan, frying pan, kitchen pan, skillet, frypan, saucepan, fry pan, frying-pan, cooking pan, non-stick pan]
 parts:
   - name: handle
     description: the long handle
@@ -9,17 +9,18 @@ parts:
     description: the round pan with its rim and bottom
 uses:
   - verb: cook
-    phrases: [cook eggs, fry an egg, make pancakes, fry some bacon, cook dinner, cook breakfast, make breakfast, make an omelette, heat some oil]
+    phrases: [cook eggs in it, fry an egg, fry some bacon, heat some oil]
     human_part: handle
   - verb: fry
-    phrases: [fry sausages, fry some fish, shallow fry]
+    phrases: [fry sausages, fry some fish, shallow fry, fry the onions, sear the steak, heat up some food]
     human_part: handle
   - verb: toss
-    phrases: [toss the vegetables, flip the pancake in the pan, saute the onions]
+    phrases: [toss the vegetables, toss the pancake in the pan, saute the onions]
     human_part: handle
   - verb: serve
-    phrases: [serve the food, put the food on the plate, pour the sauce out]
+    phrases: [put the food on the plate, pour the sauce out]
     human_part: handle
+vessel: true
 mesh:
   recipe:
     - {part: body, shape: tube, radius: 0.11, inner_radius: 0.106, length: 0.045, at: [0, 0, 0.0225]}

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: pliers
 name: Pliers
-synonyms: [pliers, pair of pliers, pincers, needle-nose pliers, combination pliers, wire cutters]
+synonyms: [pliers, pair of pliers, pincers, needle-nose pliers, combination pliers, wire cutters, linesman pliers, side cutters, needle nose pliers, plier]
 parts:
   - name: handles
     description: the two insulated grips
@@ -9,16 +9,16 @@ parts:
     description: the gripping jaws and the pivot
 uses:
   - verb: grip
-    phrases: [grip the wire, hold the nut, grab this small part, pinch it]
+    phrases: [grip the wire, hold the nut, grab this small part, pinch it, hold this nut, pull this pin out]
     human_part: handles
   - verb: bend
-    phrases: [bend the wire, twist the wires together, straighten the nail]
+    phrases: [bend the wire, twist the wires together, straighten the nail, strip the wire, crimp the wire]
     human_part: handles
   - verb: cut
-    phrases: [cut the wire, snip the cable tie, clip the wire]
+    phrases: [cut the wire, clip the wire]
     human_part: handles
   - verb: pull
-    phrases: [pull the staple out, pull out a tack]
+    phrases: [pull the staple out, pull out a tack, remove the staple]
     human_part: handles
 mesh:
   recipe:

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: scissors
 name: Scissors
-synonyms: [scissors, pair of scissors, shears, paper scissors]
+synonyms: [scissors, pair of scissors, shears, paper scissors, kitchen scissors, snips, pair of shears]
 parts:
   - name: handles
     description: the two finger loops
@@ -9,13 +9,10 @@ parts:
     description: the two crossed blades and the pivot
 uses:
   - verb: cut
-    phrases: [cut paper, cut string, cut the tape, cut a ribbon, cut this out, cut some fabric, give a haircut, cut the cable tie, cut the flowers, cut the wrapping paper]
+    phrases: [cut paper, cut a ribbon, cut this out, cut out a coupon, cut some fabric, give a haircut, cut my hair, cut the flowers, cut the wrapping paper, cut out shapes, cut the thread]
     human_part: handles
   - verb: trim
     phrases: [trim, trim the thread, trim the edges, snip the tag off]
-    human_part: handles
-  - verb: open
-    phrases: [open the package, open this bag, cut open the box]
     human_part: handles
 mesh:
   recipe:

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: screwdriver
 name: Screwdriver
-synonyms: [screwdriver, screw driver, flathead, phillips screwdriver, driver]
+synonyms: [screwdriver, screw driver, flathead, phillips screwdriver, driver, flat-head screwdriver, flathead screwdriver, phillips, turnscrew]
 parts:
   - name: handle
     description: the thick grip
@@ -9,16 +9,13 @@ parts:
     description: the thin steel shaft and tip
 uses:
   - verb: tighten
-    phrases: [tighten this screw, tighten the screw, screw it in, fasten the screw]
-    human_part: handle
-  - verb: loosen
-    phrases: [loosen the screw, unscrew this, take the screw out, remove the screws, undo the screws]
+    phrases: [tighten screws by hand, tighten the screws on my glasses]
     human_part: handle
   - verb: pry
     phrases: [pry open the lid, open the paint can, lever this open, open the battery cover]
     human_part: handle
   - verb: fix
-    phrases: [fix the hinge, repair the cabinet door, put the furniture together, take apart the radio]
+    phrases: [fix the hinge, repair the cabinet door, take apart the radio, tighten the door handle]
     human_part: handle
 mesh:
   recipe:

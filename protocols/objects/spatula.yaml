@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: spatula
 name: Spatula
-synonyms: [spatula, kitchen spatula, turner, flipper, fish slice, pancake turner]
+synonyms: [spatula, kitchen spatula, turner, flipper, fish slice, pancake turner, egg flipper, fish turner, egg slice, slotted turner]
 parts:
   - name: handle
     description: the long grip
@@ -9,16 +9,13 @@ parts:
     description: the flat turner at the end
 uses:
   - verb: flip
-    phrases: [flip pancakes, flip the burger, turn the eggs, flip the omelette, make pancakes]
+    phrases: [flip pancakes, flip the burger, turn the eggs, flip the omelette, flip the egg, flip the fish]
     human_part: handle
   - verb: stir
     phrases: [stir the vegetables, stir fry, move the food around]
     human_part: handle
   - verb: scrape
     phrases: [scrape the pan, lift the cookies off the tray, serve the lasagna]
-    human_part: handle
-  - verb: cook
-    phrases: [cook a meal, cook breakfast, cook dinner, make breakfast]
     human_part: handle
 mesh:
   recipe:

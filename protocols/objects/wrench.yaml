@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: wrench
 name: Wrench
-synonyms: [wrench, spanner, open-end wrench, adjustable wrench]
+synonyms: [wrench, spanner, open-end wrench, adjustable wrench, adjustable spanner, monkey wrench, box wrench, combination wrench, ring spanner]
 parts:
   - name: handle
     description: the flat shank
@@ -15,7 +15,7 @@ uses:
     phrases: [loosen the nut, loosen the bolt, undo this bolt]
     human_part: handle
   - verb: fix
-    phrases: [fix the bike, repair the faucet, fix the sink, take apart the bike, adjust the bike seat]
+    phrases: [fix the bike, repair the faucet, fix the sink, take apart the bike, adjust the bike seat, fix a flat tyre, fix the leaking pipe, fix the tap]
     human_part: handle
 mesh:
   recipe:

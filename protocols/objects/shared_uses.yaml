@@ -1,0 +1,38 @@
+# Uses that several catalogue objects customarily serve (handover.objects.v1 shared uses).
+# Each is written once, with every object that serves it and the part the human then
+# holds (null: the object's default). Loading appends it to each of those objects' uses,
+# so a request that matches it fits them all equally and the robot asks which one is
+# meant. A use only one object serves belongs in that object's own file; a phrase may
+# not be both. Makeshift uses (pliers for a bolt) are not shared uses (docs/intent.md,
+# "How requests are labelled").
+shared_uses:
+  - verb: drink
+    phrases: [drink, have a drink, something to drink, drink some water, quench my thirst, i am thirsty, something to drink from]
+    objects: {mug: handle, bottle: body}
+  - verb: pour
+    phrases: [pour water, pour a drink, pour something, fill it with water, water the plants]
+    objects: {mug: handle, bottle: body}
+  - verb: cook
+    phrases: [cook, cook a meal, cook dinner, cook breakfast, make breakfast, make lunch, make pancakes, make an omelette, scramble some eggs, serve the food]
+    objects: {pan: handle, spatula: handle}
+  - verb: drive
+    phrases: [drive a screw, put in a screw, screw this in, screw it in, tighten the screw, fasten the screw]
+    objects: {screwdriver: handle, drill: handle}
+  - verb: loosen
+    phrases: [loosen the screw, unscrew this, take the screw out, remove the screws, undo the screws]
+    objects: {screwdriver: handle, drill: handle}
+  - verb: build
+    phrases: [put up a shelf, build a bookshelf, assemble the furniture, put the furniture together]
+    objects: {drill: handle, screwdriver: handle, hammer: handle}
+  - verb: cut
+    phrases: [cut the string, cut the rope, cut the tape, cut some cardboard]
+    objects: {knife: handle, scissors: handles}
+  - verb: open
+    phrases: [open the package, open this parcel, cut open the box, open this bag]
+    objects: {knife: handle, scissors: handles}
+  - verb: cut
+    phrases: [cut the cable tie, snip the cable tie, cut the zip tie]
+    objects: {knife: handle, scissors: handles, pliers: handles}
+  - verb: cut
+    phrases: [sharp, sharp blade]
+    objects: {knife: handle, scissors: handles}
