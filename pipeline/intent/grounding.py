@@ -379,6 +379,9 @@ class EmbeddedGrounder:
         elif absent:
             chosen, ambiguous, candidates = None, True, ()
             reason = f"not on the table: {', '.join(absent)}"
+        elif (other := self.lexicon.other_thing(content)) is not None:
+            chosen, ambiguous, candidates = None, True, ()
+            reason = f"not on the table: {other} (not a catalogue object)"
         elif not content:
             if len(open_ids) == 1:
                 chosen, confidence = open_ids[0], 0.9

@@ -95,6 +95,14 @@ class Lexicon:
         self.phrases: tuple[UsePhrase, ...] = tuple(self._phrase_bank())
         self.parts: dict[str, tuple[str, ...]] = {o.id: o.parts for o in catalogue}
         self.vessels = frozenset(o.id for o in catalogue if o.vessel)
+        own = set(self._owners)
+        others = [normalise(n) for n in catalogue.other_things if normalise(n) not in own]
+        alternation = "|".join(re.escape(n) for n in sorted(others, key=len, reverse=True))
+        #: a request that is only a noun phrase naming a thing outside the catalogue ("a pencil")
+        self._other_re = (
+            re.compile(rf"^(?:(?:the|a|an|my|your|some|that|this|those|these)\s+(?:\w+\s+)?)?({alternation})(?:s|es)?$")
+            if others else None
+        )
         self.activities: dict[str, frozenset[str]] = {o.id: self._activities(o) for o in catalogue}
         self.cue_words: dict[str, frozenset[str]] = {o.id: self._cue_words(o.id) for o in catalogue}
         self._part_re: dict[str, re.Pattern[str]] = {}
@@ -155,6 +163,14 @@ class Lexicon:
                     if oid not in self._owners[phrase] and any(n.endswith(" " + phrase) for n in names):
                         out.append(Mention(oid, phrase, m.start(), by_head=True))
         return out
+
+    def other_thing(self, content: str) -> str | None:
+        """The thing a bare noun phrase names when it is not a catalogue object ("a pencil",
+        "the big glass"), else None."""
+        if self._other_re is None:
+            return None
+        m = self._other_re.match(content)
+        return m.group(1) if m else None
 
     def part_mention(self, object_id: str, text: str) -> str | None:
         """A part the participant says they will hold: "by the body", "I'll hold the handle"."""

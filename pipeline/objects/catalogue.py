@@ -272,9 +272,13 @@ class ObjectSpec(_Strict):
 class Catalogue:
     """All objects by id, with lookup by id, display name or synonym."""
 
-    def __init__(self, objects: dict[str, ObjectSpec], sources: tuple[Path, ...] = ()):
+    def __init__(
+        self, objects: dict[str, ObjectSpec], sources: tuple[Path, ...] = (), other_things: tuple[str, ...] = ()
+    ):
         self.objects: dict[str, ObjectSpec] = dict(objects)
         self.sources = sources
+        #: names of everyday things that are not catalogue objects ("pencil", "glass")
+        self.other_things = other_things
 
     def __getitem__(self, object_id: str) -> ObjectSpec:
         try:
@@ -366,10 +370,14 @@ def load_catalogue(path: str | Path | None = None, *, check_meshes: bool = True)
     objects: dict[str, ObjectSpec] = {}
     where: dict[str, Path] = {}
     shared: list[tuple[Path, int, SharedUseSpec]] = []
+    others: list[str] = []
     for f in files:
         data = read_yaml(f)
         if isinstance(data, dict) and "shared_uses" in data:
             shared += [(f, i, u) for i, u in enumerate(load_shared_uses(f, data))]
+            continue
+        if isinstance(data, dict) and "other_things" in data:
+            others += load_other_things(f, data)
             continue
         for spec in load_object_file(f, data):
             if spec.id in objects:
@@ -383,7 +391,23 @@ def load_catalogue(path: str | Path | None = None, *, check_meshes: bool = True)
         raise ProtocolError(f"{root}: no object files (*.yaml) found")
     for f, i, use in shared:
         _attach_shared_use(objects, where, f, i, use)
-    return Catalogue(objects, tuple(files))
+    return Catalogue(objects, tuple(files), tuple(dict.fromkeys(others)))
+
+
+def load_other_things(path: Path, data: dict) -> list[str]:
+    """Validate an `other_things:` file (a list of names of things outside the catalogue)."""
+    items = data.get("other_things")
+    unknown = set(data) - {"other_things", "schema"}
+    if unknown:
+        raise ProtocolError(f"{path}: (top level): unknown keys {sorted(unknown)}")
+    if not isinstance(items, list):
+        raise ProtocolError(f"{path}: other_things: expected a list of names")
+    out = []
+    for i, name in enumerate(items):
+        if not isinstance(name, str) or not name.strip():
+            raise ProtocolError(f"{path}: other_things.{i}: expected a non-empty name, got {name!r}")
+        out.append(normalise_phrase(name))
+    return out
 
 
 def load_shared_uses(path: Path, data: object) -> list[SharedUseSpec]:
