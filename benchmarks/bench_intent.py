@@ -10,7 +10,7 @@ was meant to measure was run on it; they are reported on their own and are not p
 the main set's figures. Tuning runs pass `--main-only` so that they never see them.
 
 `--ablations` also grounds the set with parts of the method switched off (the activity
-test, the verbs that open use phrases, the verb bonus, cue agreement), the model loaded once;
+test, the verbs that open use phrases, the verb bonus, cue agreement, the workpiece test), the model loaded once;
 `--catalogue DIR` grounds against another copy of the object catalogue (to measure
 what catalogue edits changed).
 
@@ -190,6 +190,7 @@ def main() -> int:
             "no activity test, use verbs only": EmbeddedConfig(activity_test=False, phrase_verbs=False),
             "no verb bonus": EmbeddedConfig(verb_bonus=0.0),
             "no cue agreement": EmbeddedConfig(cue_agreement=False),
+            "no workpiece test": EmbeddedConfig(workpiece_test=False),
         }
         figures["ablations"] = {}
         print("ablations (unambiguous correct (wrong, not flagged) / ambiguous flagged):")

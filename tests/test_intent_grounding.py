@@ -273,3 +273,69 @@ def test_a_bare_activity_gets_no_cue_confirmation(grounder):
     # only the toothbrush has a "scrub" phrase, but a hairbrush scrubs as well: ask
     it = grounder.ground("I need something to scrub with", ["toothbrush", "hairbrush", "pan"])
     assert it.ambiguous and set(it.candidates) >= {"toothbrush", "hairbrush"}
+
+
+def test_a_use_shared_by_two_scene_objects_asks_but_an_own_use_decides(grounder):
+    # "make an omelette" is written once for the pan and the spatula: both fit it equally
+    it = grounder.ground("let's make an omelette", ["pan", "spatula", "knife"])
+    assert it.ambiguous and set(it.candidates) == {"pan", "spatula"}
+    s = {a.object: a.score for a in it.alternatives}
+    assert s["pan"] == s["spatula"]
+    it = grounder.ground("I need to flip the burgers", ["pan", "spatula", "knife"])  # the spatula's own use
+    assert it.object == "spatula" and not it.ambiguous
+    # without the other member on the table a shared use names its object
+    it = grounder.ground("let's make an omelette", ["pan", "mug", "knife"])
+    assert (it.object, it.human_region) == ("pan", "handle") and not it.ambiguous
+
+
+def test_a_close_call_on_a_shared_verb_is_decided_by_the_workpiece(grounder):
+    from pipeline.intent.grounding import EmbeddedConfig
+
+    scene = ["scissors", "knife", "hairbrush"]
+    it = grounder.ground("I need to cut my fringe", scene)  # knife and scissors both cut; a fringe is hair
+    assert (it.object, it.human_region) == ("scissors", "handles") and not it.ambiguous
+    s = {a.object: a.score for a in it.alternatives}
+    assert abs(s["scissors"] - s["knife"]) < grounder.config.margin  # whole sentences: a close call
+    # the same measured independently: the workpieces' cosines, recomputed here
+    v = grounder.embedder.encode(["my fringe", "my hair", "bread"])
+    assert float(v[0] @ v[1]) - float(v[0] @ v[2]) >= grounder.config.margin
+    plain = EmbeddedGrounder(lexicon=grounder.lexicon, embedder=grounder.embedder,
+                             config=EmbeddedConfig(workpiece_test=False))
+    assert plain.ground("I need to cut my fringe", scene).ambiguous
+    # a workpiece nothing fits well leaves the doubt: "cut this in half" fits both
+    assert grounder.ground("I need to cut this in half", ["knife", "scissors", "mug"]).ambiguous
+
+
+def test_a_request_ending_on_a_container_word_picks_the_vessel(grounder):
+    it = grounder.ground("whatever you cook an omelette in", ["pan", "spatula", "mug"])
+    assert it.object == "pan" and not it.ambiguous
+    # both are vessels: the cue says nothing
+    assert grounder.ground("something to drink from", ["mug", "bottle", "pan"]).ambiguous
+
+
+@pytest.mark.parametrize("utterance, scene", [
+    ("give me a pencil", ["marker", "scissors", "mug"]),
+    ("could I get the glass", ["mug", "bottle", "pan"]),
+    ("the big plate please", ["pan", "spatula", "knife"]),
+])
+def test_a_thing_outside_the_catalogue_is_not_replaced_by_a_neighbour(grounder, utterance, scene):
+    it = grounder.ground(utterance, scene)
+    assert it.object is None and it.ambiguous and it.candidates == () and it.needs_clarification
+    assert "not a catalogue object" in it.reason
+
+
+def test_other_things_only_count_as_a_bare_noun_phrase(grounder):
+    lex = grounder.lexicon
+    assert lex.other_thing("a pencil") == "pencil" and lex.other_thing("the big glass") == "glass"
+    assert lex.other_thing("cut paper") is None  # a verb, not a determiner: a use
+    assert lex.other_thing("the cup") is None  # a catalogue synonym (the mug) is never an other thing
+    it = grounder.ground("I want to cut paper", ["scissors", "knife", "mug"])
+    assert it.object == "scissors" and not it.ambiguous
+
+
+def test_the_verb_said_with_a_name_picks_the_use_and_its_part(grounder):
+    it = grounder.ground("I need to sync the controller", ["controller", "flashlight", "mug"])
+    assert (it.object, it.human_region, it.use) == ("controller", "body", "pair")  # the pairing button
+    it = grounder.ground("I want to play with the controller", ["controller", "flashlight", "mug"])
+    assert it.human_region == "grips"
+    assert grounder._use_by_verb("controller", "use") == -1  # a verb no use opens decides nothing

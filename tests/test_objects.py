@@ -44,7 +44,7 @@ def test_lookup_by_synonym_and_use(catalogue):
     assert catalogue.find("spanner").id == "wrench"
     assert catalogue.find("giraffe") is None
     phrases = {p for u in catalogue["scissors"].uses for p in u.phrases}
-    assert {"cut paper", "cut string", "trim"} <= phrases
+    assert {"cut paper", "cut the string", "trim"} <= phrases  # "cut the string": shared with the knife
     assert catalogue["bottle"].regions_for_use("open") == ("neck", "body")
     with pytest.raises(KeyError, match="unknown object 'giraffe'"):
         catalogue["giraffe"]
@@ -137,3 +137,55 @@ def test_duplicate_ids_across_files_are_refused(tmp_path):
     _write(tmp_path, "b.yaml", text)
     with pytest.raises(ProtocolError, match="already defined"):
         load_catalogue(tmp_path)
+
+
+OTHER = BASE.replace("id: thing", "id: other").replace("name: Thing", "name: Other").replace("[use it]", "[use the other]")
+
+
+def test_a_shared_use_is_appended_to_each_of_its_objects_with_its_part(tmp_path):
+    _write(tmp_path, "thing.yaml", BASE % ("grip", "top", "[0.1, 0.02, 0.02]"))
+    _write(tmp_path, "other.yaml", OTHER % ("grip", "top", "[0.1, 0.02, 0.02]"))
+    _write(tmp_path, "shared.yaml", """
+        shared_uses:
+          - {verb: poke, phrases: [poke the fire], objects: {thing: top, other: null}}
+        """)
+    cat = load_catalogue(tmp_path)
+    for oid, part, other in (("thing", "top", ("other",)), ("other", "grip", ("thing",))):
+        use = cat[oid].uses[-1]
+        assert (use.verb, use.phrases, use.human_part, use.shared_with) == ("poke", ("poke the fire",), part, other)
+        assert cat[oid].uses[0].shared_with == ()  # the object's own use is untouched
+        assert cat[oid].regions_for_use("poke")[0] == part
+
+
+@pytest.mark.parametrize("body, message", [
+    ("{verb: poke, phrases: [poke it], objects: {thing: top, ghost: null}}", "shared_uses.0.objects: unknown object 'ghost'"),
+    ("{verb: poke, phrases: [poke it], objects: {thing: lid, other: null}}", "shared_uses.0.objects.thing: unknown part 'lid'"),
+    ("{verb: poke, phrases: [Use  it], objects: {thing: top, other: null}}", "phrase 'Use  it' is also one of thing's own uses"),
+    ("{verb: poke, phrases: [poke it], objects: {thing: top}}", "shared_uses.0.objects"),
+])
+def test_bad_shared_uses_are_refused_naming_file_entry_and_field(tmp_path, body, message):
+    _write(tmp_path, "thing.yaml", BASE % ("grip", "top", "[0.1, 0.02, 0.02]"))
+    _write(tmp_path, "other.yaml", OTHER % ("grip", "top", "[0.1, 0.02, 0.02]"))
+    p = _write(tmp_path, "shared.yaml", f"shared_uses:\n  - {body}\n")
+    with pytest.raises(ProtocolError) as err:
+        load_catalogue(tmp_path)
+    assert str(p) in str(err.value) and message in str(err.value)
+
+
+def test_other_things_are_read_and_bad_entries_named(tmp_path):
+    _write(tmp_path, "thing.yaml", BASE % ("grip", "top", "[0.1, 0.02, 0.02]"))
+    p = _write(tmp_path, "other_things.yaml", "other_things: [Spoon, wine  glass, spoon]\n")
+    assert load_catalogue(tmp_path).other_things == ("spoon", "wine glass")
+    p.write_text("other_things: [spoon, 3]\n")
+    with pytest.raises(ProtocolError, match=r"other_things\.1: expected a non-empty name"):
+        load_catalogue(tmp_path)
+
+
+def test_shipped_shared_uses_cover_the_customary_pairs(catalogue):
+    def sharing(oid):
+        return {o for u in catalogue[oid].uses for o in u.shared_with}
+
+    assert {"scissors", "pliers"} <= sharing("knife")  # cable ties: all three cut them
+    assert "spatula" in sharing("pan") and "bottle" in sharing("mug") and "drill" in sharing("screwdriver")
+    assert "pliers" not in sharing("wrench")  # pliers on a bolt are makeshift, not a shared use
+    assert {o.id for o in catalogue if o.vessel} == {"pan", "mug", "bottle"}

@@ -287,6 +287,20 @@ class EmbeddedGrounder:
         k = int(np.argmax(sims[idx]))
         return float(sims[idx[k]]), int(idx[k])
 
+    def _use_by_verb(self, obj: str, said: str) -> int:
+        """A use of a named object picked by the verb said with the name ("sync the
+        controller": "sync" opens one of its pairing phrases), when all such uses agree on
+        the part the human holds; the index of one of their phrases, else -1."""
+        words = said.split()
+        if not words:
+            return -1
+        v = verb_stem(words[0])
+        hits = [j for j in self._use_index[obj]
+                if (p := self.lexicon.phrases[j]).use is not None
+                and (verb_stem(p.use) == v or verb_stem(p.text.split()[0]) == v)]
+        parts = {self.lexicon.phrases[j].human_part for j in hits}
+        return hits[0] if len(parts) == 1 else -1
+
     def _cues_agree(self, text: str, verb: str, close: Sequence[str]) -> bool:
         """Whether the lexical cues of a close call all point at its leader `close[0]`.
 
@@ -432,7 +446,8 @@ class EmbeddedGrounder:
             if named and chosen in named:
                 s_use, j = self._use_scores(res_sims, chosen)
                 if s_use < cfg.named_region_min_score:
-                    j = -1
+                    j = self._use_by_verb(chosen, residual)
+                    s_use = 1.0 if j >= 0 else s_use
                 human, robot, use = self._regions(chosen, j, s_use, clean)
             else:
                 s, j = scores[chosen]

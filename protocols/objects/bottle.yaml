@@ -9,7 +9,7 @@ parts:
     description: the narrow top with the cap
 uses:
   - verb: drink
-    phrases: [drink from the bottle]
+    phrases: [drink from the bottle, take a swig from the bottle]
     human_part: body
   - verb: pour
     phrases: [pour a glass, fill my glass]

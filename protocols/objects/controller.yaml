@@ -15,7 +15,7 @@ uses:
     phrases: [steer the car in the game, control the drone, move the character]
     human_part: grips
   - verb: pair
-    phrases: [pair the controller, charge the controller, replace the batteries]
+    phrases: [pair the controller, sync the controller, connect it to the console, press the pairing button, charge the controller, replace the batteries]
     human_part: body
 mesh:
   recipe:

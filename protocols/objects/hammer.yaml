@@ -12,7 +12,7 @@ uses:
     phrases: [hammer a nail, drive a nail, knock this in, nail the boards together, hang a picture, bang in a nail, hit the nail, put up a picture frame]
     human_part: handle
   - verb: pull
-    phrases: [pull out a nail, remove the nail, pry the nail out]
+    phrases: [pull out a nail, remove the nail, get the nail out with the claw]
     human_part: handle
   - verb: break
     phrases: [break this, smash the tile, tap it into place]
