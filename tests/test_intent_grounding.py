@@ -339,3 +339,39 @@ def test_the_verb_said_with_a_name_picks_the_use_and_its_part(grounder):
     it = grounder.ground("I want to play with the controller", ["controller", "flashlight", "mug"])
     assert it.human_region == "grips"
     assert grounder._use_by_verb("controller", "use") == -1  # a verb no use opens decides nothing
+
+
+def test_a_name_that_only_says_where_is_not_the_request(grounder):
+    mentions = grounder.lexicon.mentions("stir the onions in the pan")
+    assert [(m.object, m.located) for m in mentions] == [("pan", True)]
+    it = grounder.ground("i'd like to stir the onions in the pan", ["spatula", "pan", "bottle"])
+    assert it.object == "spatula" and not it.ambiguous
+    it = grounder.ground("I want to fry an egg in the pan", ["pan", "spatula", "mug"])  # the place is also the tool
+    assert it.object == "pan" and not it.ambiguous
+
+
+def test_a_description_by_parts_keeps_the_objects_that_have_them(grounder):
+    lex = grounder.lexicon
+    assert lex.described("the one with the cap", ["marker", "scissors", "hammer"]) == ["marker"]
+    assert lex.described("the thing with jaws that snips wire", ["pliers", "scissors", "wrench"]) == ["pliers", "wrench"]
+    assert lex.described("could do with a drink", ["mug", "bottle"]) == []  # not a description of a thing
+    it = grounder.ground("the one with the cap", ["marker", "scissors", "hammer"])
+    assert (it.object, it.ambiguous) == ("marker", False)
+    it = grounder.ground("the one with bristles", ["hairbrush", "toothbrush", "mug"])  # both have bristles
+    assert it.ambiguous and set(it.candidates) == {"hairbrush", "toothbrush"}
+    it = grounder.ground("the thing with jaws that snips wire", ["pliers", "scissors", "wrench"])
+    assert (it.object, it.ambiguous) == ("pliers", False)  # the rest of the request decides among the two
+
+
+def test_a_phrase_verb_only_brings_doubt_when_it_lifts_another_object_more_than_the_leader(grounder):
+    # "snip" opens phrases of all three; it lifts none over the scissors, whose thread phrase decides
+    it = grounder.ground("i want to snip this loose thread off my sleeve", ["scissors", "knife", "pliers"])
+    assert (it.object, it.ambiguous) == ("scissors", False)
+    # "serve" is the pan's own use verb but only opens the spatula's shared phrase: ask
+    it = grounder.ground("I want to serve the food", ["pan", "spatula", "mug"])
+    assert it.ambiguous and set(it.candidates) == {"pan", "spatula"}
+
+
+def test_phrases_opening_with_a_function_word_add_no_activity(grounder):
+    assert not grounder.lexicon.serves("knife", "the")  # "the kitchen thing" is not an activity
+    assert grounder.lexicon.serves("flashlight", "light")

@@ -335,12 +335,18 @@ class EmbeddedGrounder:
                     excluded.append(m.object)
         open_ids = [o for o in scene_ids if o not in excluded]
 
-        mentions = self.lexicon.mentions(clean.positive)
+        every_mention = self.lexicon.mentions(clean.positive)
+        mentions = [m for m in every_mention if not m.located]  # "in the pan" is a place
         named = [o for o in dict.fromkeys(m.object for m in mentions) if o in open_ids]
         direct = {m.object for m in mentions if not m.by_head}
         absent = [o for o in dict.fromkeys(m.object for m in mentions if not m.by_head) if o not in scene_ids]
 
-        content = request_content(clean.positive)
+        content = request_content(_remove_places(clean.positive, every_mention))
+        described: list[str] = []
+        if not named and not absent:
+            described = self.lexicon.described(content, open_ids)
+            if described:  # only the objects with the parts described stay in question
+                open_ids = described
         core = strip_generic_head(content)
         residual = _remove_names(self.lexicon, content, named) if named else ""
         core_words = core.split()
@@ -390,6 +396,11 @@ class EmbeddedGrounder:
             else:
                 chosen, ambiguous, candidates = order[0], True, tuple(order)
                 reason = f"several objects on the table fit the name: {', '.join(order)}"
+        elif len(described) == 1:
+            chosen, confidence = described[0], cfg.named_confidence
+        elif described and self.lexicon.only_described(content):
+            chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
+            reason = f"the description fits several objects: {', '.join(ranked)}"
         elif absent:
             chosen, ambiguous, candidates = None, True, ()
             reason = f"not on the table: {', '.join(absent)}"
@@ -435,8 +446,11 @@ class EmbeddedGrounder:
             elif doubt != scores:
                 d_ranked = sorted(open_ids, key=lambda o: -doubt[o][0])
                 d_top = doubt[d_ranked[0]][0]
-                close = [o for o in d_ranked if d_top - doubt[o][0] < cfg.margin]
-                if d_ranked[0] != chosen or len(close) > 1:
+                lift = {o: doubt[o][0] - scores[o][0] for o in open_ids}
+                # only an object the phrase verb lifts more than the leader can bring doubt
+                # (a gap it leaves unchanged was already judged above)
+                close = [o for o in d_ranked if d_top - doubt[o][0] < cfg.margin and lift[o] > lift[chosen]]
+                if d_ranked[0] != chosen or close:
                     ambiguous = True
                     candidates = tuple(dict.fromkeys([chosen, *close]))
                     reason = (f"the request's verb ({verb}) fits {', '.join(o for o in candidates if o in serving)} "
@@ -479,6 +493,18 @@ class EmbeddedGrounder:
             backend=self.name,
             elapsed_ms=round((time.perf_counter() - t0) * 1000.0, 3),
         )
+
+
+def _remove_places(text: str, mentions: Sequence) -> str:
+    """The text without the names that only say where something is ("stir the onions in
+    the pan" -> "stir the onions in")."""
+    for m in sorted((m for m in mentions if m.located), key=lambda m: -m.start):
+        end = m.start + len(m.phrase)
+        while end < len(text) and text[end].isalpha():  # plural ending
+            end += 1
+        head = re.sub(r"(?:the|a|an|my|your|this|that)\s+$", "", text[: m.start])
+        text = head + text[end:]
+    return re.sub(r"\s+", " ", text).strip()
 
 
 #: A request that ends on where things go: "the thing you cook eggs in", "what I drink from".

@@ -43,9 +43,27 @@ def verb_stem(word: str) -> str:
     return w
 
 
+def noun_stems(text: str) -> set[str]:
+    """Content words of a text in the singular ("jaws" -> "jaw", "bristles" -> "bristle")."""
+    return {w[:-1] if w.endswith("s") and not w.endswith("ss") and len(w) > 3 else w
+            for w in re.findall(r"[a-z]+", text.lower()) if len(w) >= 3 and w not in STOP_WORDS}
+
+
 def content_stems(text: str) -> set[str]:
     """Stemmed content words of a text (stop words and words under three letters left out)."""
     return {verb_stem(w) for w in text.replace(",", " ").split() if len(w) >= 3 and w not in STOP_WORDS}
+
+
+#: Right before a name, these make it a place rather than the thing wanted ("in the pan").
+_LOCATIVE = re.compile(r"\b(?:in|into|on|onto|inside)\s+(?:(?:the|a|an|my|your|this|that)\s+)?$")
+#: A description of the thing by its parts: "the one with the cap", "you hold by the handle".
+_DESCRIBING = re.compile(r"\b(?:with|by|has|having)\s+(.+)$")
+#: The requests that describe rather than name or use: "the one ...", "the thing ...", "something ...".
+_DESCRIBED_THING = re.compile(
+    r"^(?:(?:the|a|an|that|this)\s+)?(?:\w+\s+)?(?:one|thing|tool|object|item|gadget)s?\b|^something\b"
+)
+_DESCRIBING_HEAD = frozenset("thing object tool item hold grab take need want give pass hand".split())
+_DESCRIPTION_END = re.compile(r"\s*(?:,|\bthat\b|\bwhich\b|\bto\b|\bfor\b|\bso\b|\bwhen\b)\s*")
 
 
 @dataclass(frozen=True)
@@ -74,6 +92,7 @@ class Mention:
     phrase: str
     start: int
     by_head: bool = False  # matched only as the head noun of another name ("brush" in "tooth brush")
+    located: bool = False  # says where something is, not what is wanted ("stir the onions in the pan")
 
 
 class Lexicon:
@@ -95,12 +114,19 @@ class Lexicon:
         self.phrases: tuple[UsePhrase, ...] = tuple(self._phrase_bank())
         self.parts: dict[str, tuple[str, ...]] = {o.id: o.parts for o in catalogue}
         self.vessels = frozenset(o.id for o in catalogue if o.vessel)
+        self.part_words: dict[str, frozenset[str]] = {
+            o.id: frozenset(noun_stems(" ".join((*o.parts, *o.part_descriptions.values())))) for o in catalogue
+        }
         own = set(self._owners)
         others = [normalise(n) for n in catalogue.other_things if normalise(n) not in own]
         alternation = "|".join(re.escape(n) for n in sorted(others, key=len, reverse=True))
         #: a request that is only a noun phrase naming a thing outside the catalogue ("a pencil")
         self._other_re = (
-            re.compile(rf"^(?:(?:the|a|an|my|your|some|that|this|those|these)\s+(?:\w+\s+)?)?({alternation})(?:s|es)?$")
+            re.compile(
+                r"^(?:(?:do you have|have you got|you got|is there|are there|got|any)\s+)?"
+                r"(?:(?:the|a|an|my|your|some|any|that|this|those|these)\s+(?:pair of\s+)?(?:(?!(?:one|thing|for|with|to|of)\b)\w+\s+){0,2})?"
+                rf"({alternation})(?:s|es)?$"
+            )
             if others else None
         )
         self.activities: dict[str, frozenset[str]] = {o.id: self._activities(o) for o in catalogue}
@@ -126,7 +152,7 @@ class Lexicon:
             out.add(verb_stem(use.verb))
             for p in use.phrases:
                 words = normalise(p).split()
-                if words and words[0] not in LIGHT_VERBS:
+                if words and words[0] not in LIGHT_VERBS and words[0] not in STOP_WORDS:
                     out.add(verb_stem(words[0]))
         return frozenset(out)
 
@@ -155,14 +181,38 @@ class Lexicon:
             if before and before[-1] in VERB_CONTEXT:
                 continue
             phrase = m.group(1)
+            located = bool(_LOCATIVE.search(text[: m.start()]))
             for oid in self._owners[phrase]:
-                out.append(Mention(oid, phrase, m.start()))
+                out.append(Mention(oid, phrase, m.start(), located=located))
             # the head noun of other names: "brush" also names the tooth brush
             if " " not in phrase:
                 for oid, names in self.names.items():
                     if oid not in self._owners[phrase] and any(n.endswith(" " + phrase) for n in names):
-                        out.append(Mention(oid, phrase, m.start(), by_head=True))
+                        out.append(Mention(oid, phrase, m.start(), by_head=True, located=located))
         return out
+
+    def described(self, text: str, objects: "list[str] | tuple[str, ...]") -> list[str]:
+        """Objects among `objects` whose parts the request describes ("the one with the
+        cap", "the thing you hold by the handle"): every content word of the phrase after
+        "with"/"by" names a part or occurs in a part's description. [] when there is no
+        such phrase or no object fits it."""
+        m = _DESCRIBING.search(text)
+        if not m or not _DESCRIBED_THING.match(text):
+            return []
+        phrase = _DESCRIPTION_END.split(m.group(1), maxsplit=1)[0]
+        words = noun_stems(phrase) - {"one", "thing"}
+        if not words:
+            return []
+        return [o for o in objects if words <= self.part_words[o]]
+
+    def only_described(self, text: str) -> bool:
+        """Whether the request is nothing but a description by parts ("the one with the
+        cap"), with no use or name besides it."""
+        m = _DESCRIBING.search(text)
+        if not m or _DESCRIPTION_END.search(m.group(1)):
+            return False
+        head = text[: m.start()].split()
+        return all(w in STOP_WORDS or w in _DESCRIBING_HEAD for w in head)
 
     def other_thing(self, content: str) -> str | None:
         """The thing a bare noun phrase names when it is not a catalogue object ("a pencil",

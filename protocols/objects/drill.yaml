@@ -1,10 +1,10 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: drill
 name: Cordless drill
-synonyms: [drill, power drill, cordless drill, electric drill, drill driver, drill gun, battery drill, power tool]
+synonyms: [drill, power drill, cordless drill, electric drill, drill driver, drill gun, battery drill, power tool, dewalt, makita, bosch drill, black and decker, ryobi, milwaukee]
 parts:
   - name: handle
-    description: the pistol grip with the battery at its foot
+    description: the pistol grip with the trigger and the battery at its foot
   - name: head
     description: the motor housing, chuck and bit
 uses:

@@ -1,15 +1,15 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: flashlight
 name: Flashlight
-synonyms: [flashlight, torch, light, lamp, pocket light, flash light, electric torch, penlight, hand torch]
+synonyms: [flashlight, torch, light, lamp, pocket light, flash light, electric torch, penlight, hand torch, maglite]
 parts:
   - name: barrel
-    description: the tube holding the batteries
+    description: the tube holding the batteries, with the on/off button
   - name: head
     description: the wide lens end
 uses:
   - verb: light
-    phrases: [see in the dark, light up the cupboard, look under the bed, shine a light, read in the dark, find my way in the dark, it is too dark to see, light this up, look inside the cupboard]
+    phrases: [see in the dark, light up the cupboard, look under the bed, shine a light, read in the dark, find my way in the dark, it is too dark to see, light this up, look inside the cupboard, the power is out, there is a power cut, the lights went out]
     human_part: barrel
   - verb: search
     phrases: [find something under the sofa, look into the engine, check the fuse box]

@@ -1,15 +1,33 @@
 # Names of everyday things that are NOT catalogue objects (handover.objects.v1 other things).
-# A request that only names one of them ("a pencil", "the glass please") asks for
-# something that is not on the table: the robot must ask, not hand the nearest catalogue
-# object (a marker for a pencil). Catalogue names and synonyms always take precedence,
-# so adding an object to the catalogue needs no change here. Singular forms; plurals in
-# -s/-es are matched too.
+# A request that only names one of them ("a pencil", "the glass please", "do you have a
+# spoon") asks for something that is not on the table: the robot must ask, not hand the
+# nearest catalogue object (a marker for a pencil). Catalogue names and synonyms always
+# take precedence, so adding an object to the catalogue needs no change here. Singular
+# forms; plurals in -s/-es are matched too. Drinks are left out on purpose: "some
+# coffee" asks for the mug it is in.
 other_things: [
-  spoon, teaspoon, fork, ladle, whisk, tongs, peeler, grater, bowl, plate, dish, glass, wine glass,
-  jar, jug, kettle, teapot, pot, tray, napkin, towel, tea towel, sponge, soap, straw, lid,
-  tape, sellotape, glue, stapler, staple, ruler, pencil, crayon, eraser, rubber, notebook, paper,
-  book, envelope, phone, tablet, laptop, keyboard, mouse, charger, cable, battery, plug,
-  nail, screw, bolt, nut, washer, saw, chisel, level, tape measure, allen key, hex key, file,
-  sandpaper, clamp, box cutter, utility knife, glasses, razor, toothpaste, floss, mirror,
-  hairdryer, hair dryer, candle, lighter, match, key, wallet, ball, umbrella, hat, bag, box,
+  # kitchen and table
+  spoon, teaspoon, tablespoon, fork, ladle, whisk, tongs, peeler, grater, bowl, plate, dish, saucer,
+  glass, wine glass, tumbler, jar, jug, pitcher, kettle, teapot, pot, lid, tray, napkin, tea towel,
+  oven glove, apron, cutting board, chopping board, rolling pin, colander, sieve, blender, toaster,
+  can opener, tin opener, bottle opener, corkscrew, straw, salt, pepper, sugar, ketchup, sauce, oil,
+  bread, apple, banana, orange, fruit, sandwich, snack, cookie, biscuit, cereal, egg,
+  # office and school
+  pencil, crayon, eraser, rubber, ruler, stapler, staple, paperclip, paper clip, clip, folder,
+  envelope, notebook, notepad, sticky note, post-it, calculator, book, magazine, newspaper, paper,
+  tape, sellotape, scotch tape, duct tape, glue, glue stick,
+  # workshop
+  nail, screw, bolt, nut, washer, saw, hacksaw, chisel, level, spirit level, tape measure,
+  measuring tape, allen key, hex key, socket, ratchet, file, sandpaper, clamp, vice, box cutter,
+  utility knife, tweezers, magnifying glass, glue gun, soldering iron, multimeter, zip tie,
+  cable tie, rope, string, wire, cable, battery, plug, charger, extension cord, paint, roller,
+  # bathroom and personal
+  comb, razor, shaver, toothpaste, floss, mouthwash, soap, shampoo, lotion, deodorant, perfume,
+  lipstick, makeup, mirror, hairdryer, hair dryer, straightener, hair tie, towel, tissue, sponge,
+  glasses, sunglasses, watch, ring, wallet, purse, card, coin, money, ticket, key, phone,
+  tablet, laptop, keyboard, mouse, headphones, earbuds, speaker, camera,
+  # around the house
+  candle, lighter, match, umbrella, hat, scarf, glove, jacket, shoe, sock, bag, backpack, box,
+  basket, blanket, pillow, cushion, toy, ball, dice, puzzle, plant, flower, vase, broom, mop,
+  bucket, cloth, rag,
 ]

@@ -1,15 +1,15 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: scissors
 name: Scissors
-synonyms: [scissors, pair of scissors, shears, paper scissors, kitchen scissors, snips, pair of shears]
+synonyms: [scissors, pair of scissors, shears, paper scissors, kitchen scissors, pair of shears]
 parts:
   - name: handles
-    description: the two finger loops
+    description: the two finger loops (finger holes)
   - name: blades
     description: the two crossed blades and the pivot
 uses:
   - verb: cut
-    phrases: [cut paper, cut a ribbon, cut this out, cut out a coupon, cut some fabric, give a haircut, cut my hair, cut the flowers, cut the wrapping paper, cut out shapes, cut the thread]
+    phrases: [cut paper, cut a ribbon, cut this out, cut out a coupon, cut some fabric, give a haircut, cut my hair, cut the flowers, cut the wrapping paper, cut out shapes, cut the thread, cut pictures out of a magazine]
     human_part: handles
   - verb: trim
     phrases: [trim, trim the thread, trim the edges, snip the tag off]

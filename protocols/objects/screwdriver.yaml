@@ -14,9 +14,6 @@ uses:
   - verb: pry
     phrases: [pry open the lid, open the paint can, lever this open, open the battery cover]
     human_part: handle
-  - verb: fix
-    phrases: [fix the hinge, repair the cabinet door, take apart the radio, tighten the door handle]
-    human_part: handle
 mesh:
   recipe:
     - {part: handle, shape: cylinder, radius: 0.016, length: 0.10, at: [0, 0, -0.05]}

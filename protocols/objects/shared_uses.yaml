@@ -16,10 +16,10 @@ shared_uses:
     phrases: [cook, cook a meal, cook dinner, cook breakfast, make breakfast, make lunch, make pancakes, make an omelette, scramble some eggs, serve the food]
     objects: {pan: handle, spatula: handle}
   - verb: drive
-    phrases: [drive a screw, put in a screw, screw this in, screw it in, tighten the screw, fasten the screw]
+    phrases: [drive a screw, put in a screw, screw this in, screw it in, tighten the screw, fasten the screw, fix the hinge, repair the cabinet door, tighten the door handle]
     objects: {screwdriver: handle, drill: handle}
   - verb: loosen
-    phrases: [loosen the screw, unscrew this, take the screw out, remove the screws, undo the screws]
+    phrases: [loosen the screw, unscrew this, take the screw out, remove the screws, undo the screws, take apart the radio]
     objects: {screwdriver: handle, drill: handle}
   - verb: build
     phrases: [put up a shelf, build a bookshelf, assemble the furniture, put the furniture together]
@@ -36,3 +36,6 @@ shared_uses:
   - verb: cut
     phrases: [sharp, sharp blade]
     objects: {knife: handle, scissors: handles}
+  - verb: kitchen
+    phrases: [something from the kitchen, a kitchen utensil, the kitchen thing]
+    objects: {knife: handle, spatula: handle, pan: handle}

@@ -9,7 +9,7 @@ parts:
     description: the flat turner at the end
 uses:
   - verb: flip
-    phrases: [flip pancakes, flip the burger, turn the eggs, flip the omelette, flip the egg, flip the fish]
+    phrases: [flip pancakes, flip the burger, turn the eggs, flip the omelette, flip the egg, flip the fish, turn the pancake over]
     human_part: handle
   - verb: stir
     phrases: [stir the vegetables, stir fry, move the food around]
