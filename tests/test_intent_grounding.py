@@ -348,6 +348,10 @@ def test_a_name_that_only_says_where_is_not_the_request(grounder):
     assert it.object == "spatula" and not it.ambiguous
     it = grounder.ground("I want to fry an egg in the pan", ["pan", "spatula", "mug"])  # the place is also the tool
     assert it.object == "pan" and not it.ambiguous
+    it = grounder.ground("I need to scrape the bottom of the pan", ["spatula", "pan", "knife"])
+    assert it.object == "spatula" and not it.ambiguous
+    it = grounder.ground("hold the handle of the pan for me", ["pan", "spatula", "knife"])  # a part: the pan itself
+    assert it.object == "pan" and not it.ambiguous
 
 
 def test_a_description_by_parts_keeps_the_objects_that_have_them(grounder):

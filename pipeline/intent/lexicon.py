@@ -55,7 +55,7 @@ def content_stems(text: str) -> set[str]:
 
 
 #: Right before a name, these make it a place rather than the thing wanted ("in the pan").
-_LOCATIVE = re.compile(r"\b(?:in|into|on|onto|inside)\s+(?:(?:the|a|an|my|your|this|that)\s+)?$")
+_LOCATIVE = re.compile(r"\b(?:in|into|on|onto|inside|of)\s+(?:(?:the|a|an|my|your|this|that)\s+)?$")
 #: A description of the thing by its parts: "the one with the cap", "you hold by the handle".
 _DESCRIBING = re.compile(r"\b(?:with|by|has|having)\s+(.+)$")
 #: The requests that describe rather than name or use: "the one ...", "the thing ...", "something ...".
@@ -181,15 +181,27 @@ class Lexicon:
             if before and before[-1] in VERB_CONTEXT:
                 continue
             phrase = m.group(1)
-            located = bool(_LOCATIVE.search(text[: m.start()]))
+            where = _LOCATIVE.search(text[: m.start()])
             for oid in self._owners[phrase]:
-                out.append(Mention(oid, phrase, m.start(), located=located))
+                out.append(Mention(oid, phrase, m.start(), located=self._is_place(where, text, oid)))
             # the head noun of other names: "brush" also names the tooth brush
             if " " not in phrase:
                 for oid, names in self.names.items():
                     if oid not in self._owners[phrase] and any(n.endswith(" " + phrase) for n in names):
-                        out.append(Mention(oid, phrase, m.start(), by_head=True, located=located))
+                        out.append(Mention(oid, phrase, m.start(), by_head=True,
+                                           located=self._is_place(where, text, oid)))
         return out
+
+    def _is_place(self, where: "re.Match[str] | None", text: str, object_id: str) -> bool:
+        """Whether a locative before a name makes it a place: "in the pan", "the bottom of
+        the pan"; but "the handle of the pan" names a part of the object wanted."""
+        if where is None:
+            return False
+        if where.group(0).split()[0] == "of":
+            before = text[: where.start()].split()
+            part = noun_stems(before[-1]) if before else set()
+            return not (part and part <= noun_stems(" ".join(self.parts[object_id])))
+        return True
 
     def described(self, text: str, objects: "list[str] | tuple[str, ...]") -> list[str]:
         """Objects among `objects` whose parts the request describes ("the one with the

@@ -18,7 +18,7 @@ uses:
     phrases: [open the bottle, take the cap off, carry the bottle by the neck, unscrew the cap, twist the cap off]
     human_part: neck
   - verb: carry
-    phrases: [refill the bottle, take water on a hike, keep water with me, stay hydrated, fill up the bottle]
+    phrases: [refill the bottle, take water on a hike, keep water with me, stay hydrated, fill up the bottle, go for a run, take it to the gym]
     human_part: body
 vessel: true
 mesh:

@@ -9,7 +9,7 @@ parts:
     description: the sharp steel blade
 uses:
   - verb: cut
-    phrases: [cut bread, cut vegetables, cut the tomato, slice an apple, chop onions, cut some cheese, cut the cake, carve the meat, dice the onion, cut the fruit, cut a steak, fillet the fish, make a sandwich]
+    phrases: [cut bread, cut vegetables, cut the tomato, slice an apple, chop onions, cut some cheese, cut the cake, carve the meat, dice the onion, cut the fruit, cut a steak, fillet the fish, make a sandwich, make a salad]
     human_part: handle
   - verb: spread
     phrases: [spread butter, spread jam, butter my toast]

@@ -13,7 +13,7 @@ shared_uses:
     phrases: [pour water, pour a drink, pour something, fill it with water, water the plants]
     objects: {mug: handle, bottle: body}
   - verb: cook
-    phrases: [cook, cook a meal, cook dinner, cook breakfast, make breakfast, make lunch, make pancakes, make an omelette, scramble some eggs, serve the food]
+    phrases: [cook, cook a meal, cook dinner, cook breakfast, make breakfast, make lunch, make pancakes, make an omelette, scramble some eggs, make a stir fry, make a fry-up, serve the food]
     objects: {pan: handle, spatula: handle}
   - verb: drive
     phrases: [drive a screw, put in a screw, screw this in, screw it in, tighten the screw, fasten the screw, fix the hinge, repair the cabinet door, tighten the door handle]

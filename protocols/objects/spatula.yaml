@@ -12,7 +12,7 @@ uses:
     phrases: [flip pancakes, flip the burger, turn the eggs, flip the omelette, flip the egg, flip the fish, turn the pancake over]
     human_part: handle
   - verb: stir
-    phrases: [stir the vegetables, stir fry, move the food around]
+    phrases: [stir the vegetables, move the food around]
     human_part: handle
   - verb: scrape
     phrases: [scrape the pan, lift the cookies off the tray, serve the lasagna]

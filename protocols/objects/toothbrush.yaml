@@ -9,7 +9,7 @@ parts:
     description: the bristle head
 uses:
   - verb: brush
-    phrases: [brush my teeth, clean my teeth, brush teeth before bed]
+    phrases: [brush my teeth, clean my teeth, brush teeth before bed, freshen my breath]
     human_part: handle
   - verb: clean
     phrases: [clean the grout, scrub the tiles, clean this small gap]
