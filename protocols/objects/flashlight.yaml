@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: flashlight
 name: Flashlight
-synonyms: [flashlight, torch, light, lamp, pocket light, flash light, electric torch, penlight, hand torch, maglite]
+synonyms: [flashlight, torch, light, lamp, pocket light, flash light, electric torch, penlight, hand torch, maglite, mag light, handheld light]
 parts:
   - name: barrel
     description: the tube holding the batteries, with the on/off button

@@ -2,7 +2,7 @@
 # The first part is the one the human usually holds, the second the one the robot takes.
 id: mug
 name: Mug
-synonyms: [mug, cup, coffee mug, coffee cup, tea cup, teacup, mug of coffee, tea mug, travel mug]
+synonyms: [mug, cup, coffee mug, coffee cup, tea cup, teacup, mug of coffee, tea mug, travel mug, beaker]
 parts:
   - name: handle
     description: the loop on the side of the mug
