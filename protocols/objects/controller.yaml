@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: controller
 name: Game controller
-synonyms: [controller, game controller, gamepad, joypad, joystick, game pad, remote, video game controller, games controller, xbox controller, playstation controller, game console controller, ps5 controller, ps4 controller, dualshock, joy-con, joycon, xbox, playstation, ps5, xbox pad, pro controller, wiimote, wii remote, game remote]
+synonyms: [controller, game controller, gamepad, joypad, joystick, game pad, remote, video game controller, games controller, xbox controller, playstation controller, game console controller, ps5 controller, ps4 controller, dualshock, joy-con, joycon, xbox, playstation, ps5, xbox pad, pro controller]
 parts:
   - name: grips
     description: the two handles held by the palms
