@@ -379,3 +379,34 @@ def test_a_phrase_verb_only_brings_doubt_when_it_lifts_another_object_more_than_
 def test_phrases_opening_with_a_function_word_add_no_activity(grounder):
     assert not grounder.lexicon.serves("knife", "the")  # "the kitchen thing" is not an activity
     assert grounder.lexicon.serves("flashlight", "light")
+
+
+def test_a_corrected_name_for_the_same_object_is_not_ruled_out(grounder):
+    it = grounder.ground("the, um, the cup- sorry, the mug", ["mug", "pan", "controller"])
+    assert (it.object, it.excluded) == ("mug", ())
+    it = grounder.ground("not the hairbrush, the other brush", ["toothbrush", "hairbrush", "bottle"])
+    assert it.object == "toothbrush" and it.excluded == ("hairbrush",)
+
+
+def test_what_follows_a_generic_head_is_the_evidence(grounder):
+    it = grounder.ground("the tool for nuts and bolts", ["wrench", "screwdriver", "hammer"])
+    assert (it.object, it.ambiguous) == ("wrench", False)
+    assert grounder.ground("the tool please", ["wrench", "screwdriver", "hammer"]).ambiguous
+
+
+def test_descriptions_by_words_of_the_parts(grounder):
+    lex = grounder.lexicon
+    assert lex.described("the battery one that spins", ["flashlight", "screwdriver", "drill"]) == ["flashlight", "drill"]
+    assert lex.described("the long one", ["spatula", "knife", "mug"]) == []  # relative words pick nothing
+    it = grounder.ground("the battery one that spins", ["flashlight", "screwdriver", "drill"])
+    assert (it.object, it.ambiguous) == ("drill", False)
+    it = grounder.ground("the sharp one from the kitchen drawer", ["knife", "spatula", "pan"])
+    assert (it.object, it.human_region) == ("knife", "handle")
+    it = grounder.ground("the one with the screw-on lid please", ["toothbrush", "bottle", "mug"])
+    assert (it.object, it.human_region) == ("bottle", "body")  # a description is no use: default parts
+    assert grounder.ground("the sharp one", ["knife", "scissors", "mug"]).ambiguous
+
+
+def test_grabbing_a_part_states_it(grounder):
+    it = grounder.ground("give me the marker, I'll grab the cap end", ["marker", "hammer", "mug"])
+    assert (it.object, it.human_region, it.robot_region) == ("marker", "cap", "barrel")

@@ -228,7 +228,9 @@ class EmbeddedGrounder:
         vecs = dict(zip(todo, self.embedder.encode(todo)))
         self._last_vectors = vecs
         out = tuple((bank @ vecs[t]) if t else None for t in texts)
-        generic = float((self._generic @ vecs[texts[0]]).max()) if texts[0] else None
+        # what is left after "the tool for ..." is the evidence; with nothing left, the whole request
+        probe = texts[1] if len(texts) > 1 and texts[1] else texts[0]
+        generic = float((self._generic @ vecs[probe]).max()) if probe else None
         return out + (generic,)
 
     def _workpiece_winner(self, vec: np.ndarray | None, close: Sequence[str]) -> str | None:
@@ -329,9 +331,12 @@ class EmbeddedGrounder:
         hand: Side = clean.hand or default_hand  # type: ignore[assignment]
 
         excluded = []
+        # a name said again after a correction ("the cup- sorry, the mug") is not ruled out
+        said = set() if re.search(r"\bother\b", clean.positive) else {  # "not the hairbrush, the other brush"
+            m.object for m in self.lexicon.mentions(clean.positive) if not m.located and not m.by_head}
         for span in clean.negative:
             for m in self.lexicon.mentions(span):
-                if not m.by_head and m.object in scene_ids and m.object not in excluded:
+                if not m.by_head and m.object in scene_ids and m.object not in excluded and m.object not in said:
                     excluded.append(m.object)
         open_ids = [o for o in scene_ids if o not in excluded]
 
@@ -465,6 +470,8 @@ class EmbeddedGrounder:
                 human, robot, use = self._regions(chosen, j, s_use, clean)
             else:
                 s, j = scores[chosen]
+                if chosen in described and len(described) == 1:
+                    j = -1  # a description of the thing says nothing about its use
                 human, robot, use = self._regions(chosen, j, s, clean)
             template = fill_template(self.lexicon.display(chosen), robot, human)
         else:

@@ -45,8 +45,12 @@ def verb_stem(word: str) -> str:
 
 def noun_stems(text: str) -> set[str]:
     """Content words of a text in the singular ("jaws" -> "jaw", "bristles" -> "bristle")."""
-    return {w[:-1] if w.endswith("s") and not w.endswith("ss") and len(w) > 3 else w
-            for w in re.findall(r"[a-z]+", text.lower()) if len(w) >= 3 and w not in STOP_WORDS}
+    def singular(w: str) -> str:
+        if w.endswith("ies") and len(w) > 4:
+            return w[:-3] + "y"
+        return w[:-1] if w.endswith("s") and not w.endswith("ss") and len(w) > 3 else w
+
+    return {singular(w) for w in re.findall(r"[a-z]+", text.lower()) if len(w) >= 3 and w not in STOP_WORDS}
 
 
 def content_stems(text: str) -> set[str]:
@@ -62,6 +66,14 @@ _DESCRIBING = re.compile(r"\b(?:with|by|has|having)\s+(.+)$")
 _DESCRIBED_THING = re.compile(
     r"^(?:(?:the|a|an|that|this)\s+)?(?:\w+\s+)?(?:one|thing|tool|object|item|gadget)s?\b|^something\b"
 )
+#: Size and shape words are relative (every handle is "long" next to a mug's): they describe
+#: no part well enough to pick an object by.
+RELATIVE_WORDS = frozenset(
+    "long short big small large little tiny thin thick wide narrow flat round heavy light tall "
+    "pointy shiny metal plastic wooden red blue green black white yellow silver grey gray".split()
+)
+#: "the sharp one", "the battery one that spins": words of the parts before "one"/"thing".
+_DESCRIBED_BY_WORD = re.compile(r"^(?:the|a|an|that|this)\s+((?:\w+\s+){1,2})(?:one|thing)s?\b(.*)$")
 _DESCRIBING_HEAD = frozenset("thing object tool item hold grab take need want give pass hand".split())
 _DESCRIPTION_END = re.compile(r"\s*(?:,|\bthat\b|\bwhich\b|\bto\b|\bfor\b|\bso\b|\bwhen\b)\s*")
 
@@ -209,17 +221,24 @@ class Lexicon:
         "with"/"by" names a part or occurs in a part's description. [] when there is no
         such phrase or no object fits it."""
         m = _DESCRIBING.search(text)
-        if not m or not _DESCRIBED_THING.match(text):
+        a = _DESCRIBED_BY_WORD.match(text)
+        if m and _DESCRIBED_THING.match(text):
+            phrase = _DESCRIPTION_END.split(m.group(1), maxsplit=1)[0]
+        elif a:
+            phrase = a.group(1)
+        else:
             return []
-        phrase = _DESCRIPTION_END.split(m.group(1), maxsplit=1)[0]
-        words = noun_stems(phrase) - {"one", "thing"}
+        words = noun_stems(phrase) - {"one", "thing"} - RELATIVE_WORDS
         if not words:
             return []
         return [o for o in objects if words <= self.part_words[o]]
 
     def only_described(self, text: str) -> bool:
         """Whether the request is nothing but a description by parts ("the one with the
-        cap"), with no use or name besides it."""
+        cap", "the sharp one"), with no use or name besides it."""
+        a = _DESCRIBED_BY_WORD.match(text)
+        if a:
+            return not a.group(2).strip()
         m = _DESCRIBING.search(text)
         if not m or _DESCRIPTION_END.search(m.group(1)):
             return False
@@ -241,7 +260,7 @@ class Lexicon:
         if pattern is None:
             alternation = "|".join(re.escape(normalise(p)) for p in sorted(parts, key=len, reverse=True))
             pattern = re.compile(
-                rf"\b(?:by|hold(?:ing)?|take it by|grab it by|at)\s+(?:the|its|it's)\s+({alternation})\b"
+                rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at)\s+(?:it\s+by\s+)?(?:the|its|it's)\s+({alternation})\b"
             )
             self._part_re[object_id] = pattern
         m = pattern.search(text)

@@ -6,7 +6,7 @@ parts:
   - name: body
     description: the wide part holding the liquid
   - name: neck
-    description: the narrow top with the cap
+    description: the narrow top with the screw-on cap or lid
 uses:
   - verb: drink
     phrases: [drink from the bottle, take a swig from the bottle]

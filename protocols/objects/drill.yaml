@@ -9,10 +9,10 @@ parts:
     description: the motor housing, chuck and bit
 uses:
   - verb: drill
-    phrases: [drill a hole, drill into the wall, make a hole, bore a hole]
+    phrases: [drill a hole, drill into the wall, make a hole, bore a hole, drill through the wood, bore through this board, spin the drill bit]
     human_part: handle
   - verb: change
-    phrases: [change the bit, swap the drill bit, tighten the chuck]
+    phrases: [change the bit, swap the drill bit, tighten the chuck, put a new bit in, fit a masonry bit]
     human_part: head
 mesh:
   recipe:

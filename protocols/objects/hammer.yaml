@@ -9,7 +9,7 @@ parts:
     description: the steel head with face and claw
 uses:
   - verb: hammer
-    phrases: [hammer a nail, drive a nail, knock this in, nail the boards together, hang a picture, bang in a nail, hit the nail, put up a picture frame]
+    phrases: [hammer a nail, drive a nail, knock this in, nail the boards together, hang a picture, bang in a nail, hit the nail, put up a picture frame, whack this, hit things]
     human_part: handle
   - verb: pull
     phrases: [pull out a nail, remove the nail, get the nail out with the claw]

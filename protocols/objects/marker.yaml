@@ -17,6 +17,9 @@ uses:
   - verb: label
     phrases: [label the box, mark this spot, highlight the text]
     human_part: barrel
+  - verb: mark
+    phrases: [mark the spot, mark where to drill, mark the wood]
+    human_part: barrel
 mesh:
   recipe:
     - {part: barrel, shape: cylinder, radius: 0.009, length: 0.10, at: [0, 0, -0.05]}

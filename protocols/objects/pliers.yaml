@@ -20,6 +20,9 @@ uses:
   - verb: pull
     phrases: [pull the staple out, pull out a tack, remove the staple]
     human_part: handles
+  - verb: loosen
+    phrases: [loosen a tight knot, loosen the clamp]
+    human_part: handles
 mesh:
   recipe:
     - {part: handles, shape: box, size: [0.11, 0.012, 0.01], at: [-0.06, 0.014, 0], rpy_deg: [0, 0, -6]}

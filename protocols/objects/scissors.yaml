@@ -6,7 +6,7 @@ parts:
   - name: handles
     description: the two finger loops (finger holes)
   - name: blades
-    description: the two crossed blades and the pivot
+    description: the two sharp crossed blades and the pivot
 uses:
   - verb: cut
     phrases: [cut paper, cut a ribbon, cut this out, cut out a coupon, cut some fabric, give a haircut, cut my hair, cut the flowers, cut the wrapping paper, cut out shapes, cut the thread, cut pictures out of a magazine]

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: screwdriver
 name: Screwdriver
-synonyms: [screwdriver, screw driver, flathead, phillips screwdriver, driver, flat-head screwdriver, flathead screwdriver, phillips, turnscrew, phillips head, flat head, flat head screwdriver, torx driver, precision screwdriver]
+synonyms: [screwdriver, screw driver, flathead, phillips screwdriver, driver, flat-head screwdriver, flathead screwdriver, phillips, turnscrew, phillips head, flat head, flat head screwdriver, torx driver, precision screwdriver, manual screwdriver, hand screwdriver]
 parts:
   - name: handle
     description: the thick grip
