@@ -392,6 +392,7 @@ def test_what_follows_a_generic_head_is_the_evidence(grounder):
     it = grounder.ground("the tool for nuts and bolts", ["wrench", "screwdriver", "hammer"])
     assert (it.object, it.ambiguous) == ("wrench", False)
     assert grounder.ground("the tool please", ["wrench", "screwdriver", "hammer"]).ambiguous
+    assert grounder.ground("I need a hand", ["mug", "knife", "marker"]).ambiguous  # help, not a hand-held thing
 
 
 def test_descriptions_by_words_of_the_parts(grounder):

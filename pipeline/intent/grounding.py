@@ -87,7 +87,7 @@ _GENERIC_HEAD = re.compile(
 #: these than to any object's phrase, nothing on the table fits clearly.
 GENERIC_PHRASES = (
     "that", "this one", "the thing", "the object", "the tool", "the item", "the one", "something",
-    "the other one", "the utensil", "the gadget", "it",
+    "the other one", "the utensil", "the gadget", "it", "give me a hand", "help me with this",
 )
 
 

@@ -6,7 +6,7 @@ parts:
   - name: grips
     description: the two handles held by the palms
   - name: body
-    description: the centre with the buttons and sticks
+    description: the centre with the buttons, thumbsticks and sticks
 uses:
   - verb: play
     phrases: [play a game, play video games, game, play with my friends, pause the game]
