@@ -250,15 +250,16 @@ def test_stage_from_speech_end_points_recognises_and_grounds(grounder):
 def test_a_close_call_is_decided_when_every_lexical_cue_points_at_the_leader(grounder):
     from pipeline.intent.grounding import EmbeddedConfig
 
-    scene = ["knife", "scissors", "pan"]
-    it = grounder.ground("I need to chop some carrots", scene)  # "chop" opens only the knife's phrases
-    assert (it.object, it.human_region) == ("knife", "handle") and not it.ambiguous
+    scene = ["scissors", "knife", "pliers"]
+    utterance = "i want to snip this loose thread off my sleeve"  # "thread": only the scissors' word
+    it = grounder.ground(utterance, scene)
+    assert (it.object, it.human_region) == ("scissors", "handles") and not it.ambiguous
     s = {a.object: a.score for a in it.alternatives}
-    assert s["knife"] - s["pan"] < grounder.config.margin  # the cosines alone are a close call
+    assert s["scissors"] - s["pliers"] < grounder.config.margin  # the cosines alone are a close call
     plain = EmbeddedGrounder(lexicon=grounder.lexicon, embedder=grounder.embedder,
                              config=EmbeddedConfig(cue_agreement=False))
-    it = plain.ground("I need to chop some carrots", scene)
-    assert it.ambiguous and set(it.candidates) == {"knife", "pan"}
+    it = plain.ground(utterance, scene)
+    assert it.ambiguous and "scissors" in it.candidates
 
 
 def test_cues_must_all_point_at_the_leader_and_never_promote_another(grounder):
@@ -411,3 +412,25 @@ def test_descriptions_by_words_of_the_parts(grounder):
 def test_grabbing_a_part_states_it(grounder):
     it = grounder.ground("give me the marker, I'll grab the cap end", ["marker", "hammer", "mug"])
     assert (it.object, it.human_region, it.robot_region) == ("marker", "cap", "barrel")
+
+
+def test_a_correction_to_a_name_followed_by_more_talk_keeps_the_name(grounder):
+    it = grounder.ground("the scissors, no, the knife sorry, I'm cutting cheese", ["scissors", "mug", "knife"])
+    assert (it.object, it.excluded) == ("knife", ("scissors",))
+    # corrected away from a name to a description: the name stays ruled out
+    it = grounder.ground("the knife, sorry, I mean something to cut paper", ["knife", "scissors", "mug"])
+    assert it.object == "scissors" and it.excluded == ("knife",)
+
+
+def test_what_do_i_questions_and_informal_verbs(grounder):
+    it = grounder.ground("what do I fry these mushrooms in?", ["spatula", "pan", "knife"])
+    assert (it.object, it.ambiguous) == ("pan", False)
+    it = grounder.ground("I wanna brush my, um, my teeth", ["toothbrush", "hairbrush", "pan"])
+    assert (it.object, it.ambiguous) == ("toothbrush", False)  # "wanna brush": a verb, not the brush
+
+
+def test_a_description_is_decided_by_most_of_its_part_words(grounder):
+    it = grounder.ground("the one with the trigger and the battery pack", ["screwdriver", "flashlight", "drill"])
+    assert (it.object, it.ambiguous) == ("drill", False)  # trigger and battery: the drill's grip
+    it = grounder.ground("the one with the screw top, I need to open it", ["knife", "mug", "bottle"])
+    assert (it.object, it.human_region) == ("bottle", "neck")  # described, and the use sets the part

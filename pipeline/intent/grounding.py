@@ -80,7 +80,8 @@ _CARRIER = re.compile(
 _GENERIC_HEAD = re.compile(
     r"^(?:(?:the|a|an|that|this|my|your)\s+)?(?:\w+\s+)?(?:thing|one|tool|utensil|object|item|gadget|device|stuff)s?\b"
     r"\s*(?:(?:that|which|i|you|we)\s+)?(?:(?:can|could|use|need|would|will)\s+)*(?:to\s+|for\s+|with\s+)?"
-    r"|^(?:something|anything|whatever|what)\s+(?:(?:i|you|we)\s+)?(?:(?:can|could|use|need|would|will)\s+)*(?:to\s+|for\s+|with\s+)?"
+    r"|^(?:something|anything|whatever|what)\s+(?:(?:do|does|did|can|could|should|would|will)\s+)?"
+    r"(?:(?:i|you|we|people)\s+)?(?:(?:can|could|use|need|would|will|usually)\s+)*(?:to\s+|for\s+|with\s+)?"
 )
 
 #: What a request that names nothing specific looks like; if the request is closer to
@@ -328,6 +329,9 @@ class EmbeddedGrounder:
         cfg = self.config
         scene_ids = check_scene(self.lexicon, scene)
         clean = clean_request(utterance)
+        if (len(clean.corrected) >= 2 and not self.lexicon.mentions(clean.positive)
+                and self.lexicon.mentions(clean.corrected[-1])):
+            clean = clean.with_correction_kept()  # corrected to a name, then went on talking
         hand: Side = clean.hand or default_hand  # type: ignore[assignment]
 
         excluded = []
@@ -470,7 +474,7 @@ class EmbeddedGrounder:
                 human, robot, use = self._regions(chosen, j, s_use, clean)
             else:
                 s, j = scores[chosen]
-                if chosen in described and len(described) == 1:
+                if chosen in described and self.lexicon.only_described(content):
                     j = -1  # a description of the thing says nothing about its use
                 human, robot, use = self._regions(chosen, j, s, clean)
             template = fill_template(self.lexicon.display(chosen), robot, human)

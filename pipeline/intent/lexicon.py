@@ -14,7 +14,9 @@ from pipeline.intent.text import normalise
 from pipeline.objects.catalogue import Catalogue, ObjectSpec, load_catalogue
 
 #: Words that, right before a name, make it a verb rather than an object ("to drill a hole").
-VERB_CONTEXT = frozenset({"to", "i", "we", "you", "i'll", "we'll", "can", "will", "let's", "and", "must"})
+VERB_CONTEXT = frozenset(
+    {"to", "i", "we", "you", "i'll", "we'll", "can", "will", "let's", "and", "must", "wanna", "gonna", "gotta"}
+)
 
 #: Opening words of use phrases that say nothing about the activity ("have a drink",
 #: "take the cap off", "make pancakes"): the object's use is in the rest of the phrase.
@@ -27,7 +29,7 @@ LIGHT_VERBS = frozenset(
 STOP_WORDS = frozenset(
     "the a an my your his her our their this that these those it its it's me i you we and or of to in on "
     "into onto out off up down with for from at by some any one thing things something please just now "
-    "here there can could would will is are be am".split()
+    "here there can could would will is are be am before after while when then than just really very".split()
 )
 
 
@@ -75,7 +77,9 @@ RELATIVE_WORDS = frozenset(
 #: "the sharp one", "the battery one that spins": words of the parts before "one"/"thing".
 _DESCRIBED_BY_WORD = re.compile(r"^(?:the|a|an|that|this)\s+((?:\w+\s+){1,2})(?:one|thing)s?\b(.*)$")
 _DESCRIBING_HEAD = frozenset("thing object tool item hold grab take need want give pass hand".split())
-_DESCRIPTION_END = re.compile(r"\s*(?:,|\bthat\b|\bwhich\b|\bto\b|\bfor\b|\bso\b|\bwhen\b)\s*")
+_DESCRIPTION_END = re.compile(
+    r"\s*(?:,|\b(?:that|which|to|for|so|when|i|you|we|i'll|i'm|i'd)\b)\s*"
+)
 
 
 @dataclass(frozen=True)
@@ -231,7 +235,13 @@ class Lexicon:
         words = noun_stems(phrase) - {"one", "thing"} - RELATIVE_WORDS
         if not words:
             return []
-        return [o for o in objects if words <= self.part_words[o]]
+        # the objects whose parts share the most of its words, at least half of them
+        # ("the trigger and the battery pack": the drill's grip has the trigger and the battery)
+        hits = {o: len(words & self.part_words[o]) for o in objects}
+        best = max(hits.values(), default=0)
+        if best == 0 or 2 * best < len(words):
+            return []
+        return [o for o in objects if hits[o] == best]
 
     def only_described(self, text: str) -> bool:
         """Whether the request is nothing but a description by parts ("the one with the

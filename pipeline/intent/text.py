@@ -9,7 +9,7 @@ so that the grounder matches only the wanted part. Pure string work, no model.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 FILLERS = frozenset({"um", "umm", "uh", "uhh", "uhm", "er", "erm", "ehm", "hmm", "hm", "mm", "ah", "eh", "oh"})
 #: Multi-word fillers removed wherever they occur.
@@ -38,6 +38,17 @@ class CleanRequest:
     negative: tuple[str, ...]  # negated or corrected-away spans
     hand: str | None  # "left" / "right" when said
     disfluent: bool  # fillers, repeats or a self-correction were removed
+    corrected: tuple[str, ...] = ()  # the clauses a self-correction dropped, in order (also in `negative`)
+
+    def with_correction_kept(self) -> "CleanRequest":
+        """The same request keeping the last dropped clause as wanted: for "the scissors, no,
+        the knife, sorry, I'm cutting cheese" the knife was the correction and the speaker
+        went on talking, so the knife is wanted with the rest."""
+        last = self.corrected[-1]
+        negative = list(self.negative)
+        negative.remove(last)
+        return replace(self, positive=f"{last} {self.positive}".strip(), negative=tuple(negative),
+                       corrected=self.corrected[:-1])
 
 
 def normalise(text: str) -> str:
@@ -170,4 +181,5 @@ def clean_request(text: str) -> CleanRequest:
         negative=tuple(s for s in (*dropped, *negated) if s),
         hand=hand,
         disfluent=disfluent or bool(dropped),
+        corrected=tuple(dropped),
     )

@@ -9,11 +9,14 @@ parts:
     description: the motor housing, chuck and bit
 uses:
   - verb: drill
-    phrases: [drill a hole, drill into the wall, make a hole, bore a hole, drill through the wood, bore through this board, spin the drill bit]
+    phrases: [drill a hole, drill into the wall, make a hole, drill through the wood, spin the drill bit, put a hole in it]
     human_part: handle
   - verb: change
     phrases: [change the bit, swap the drill bit, tighten the chuck, put a new bit in, fit a masonry bit]
     human_part: head
+  - verb: bore
+    phrases: [bore a hole, bore through this board]
+    human_part: handle
 mesh:
   recipe:
     - {part: handle, shape: capsule, radius: 0.019, length: 0.13, at: [0, 0, -0.055]}

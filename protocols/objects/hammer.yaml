@@ -9,7 +9,7 @@ parts:
     description: the steel head with face and claw
 uses:
   - verb: hammer
-    phrases: [hammer a nail, drive a nail, knock this in, nail the boards together, hang a picture, bang in a nail, hit the nail, put up a picture frame, whack this, hit things]
+    phrases: [hammer a nail, drive a nail, hang a picture, hit the nail, put up a picture frame, whack this, hit things]
     human_part: handle
   - verb: pull
     phrases: [pull out a nail, remove the nail, get the nail out with the claw]
@@ -19,6 +19,9 @@ uses:
     human_part: handle
   - verb: fix
     phrases: [fix the fence, repair the chair]
+    human_part: handle
+  - verb: nail
+    phrases: [nail the boards together, nail this down, bang in a nail, knock this in]
     human_part: handle
 mesh:
   recipe:

@@ -9,13 +9,22 @@ parts:
     description: the sharp steel blade
 uses:
   - verb: cut
-    phrases: [cut bread, cut vegetables, cut the tomato, slice an apple, chop onions, cut some cheese, cut the cake, carve the meat, dice the onion, cut the fruit, cut a steak, fillet the fish, make a sandwich, make a salad]
+    phrases: [cut bread, cut vegetables, cut the tomato, cut some cheese, cut the cake, cut the fruit, cut a steak, fillet the fish, make a sandwich, make a salad]
     human_part: handle
   - verb: spread
     phrases: [spread butter, spread jam, butter my toast]
     human_part: handle
   - verb: peel
     phrases: [peel a potato, peel the fruit, trim the fat]
+    human_part: handle
+  - verb: chop
+    phrases: [chop onions, chop the carrots, dice the onion]
+    human_part: handle
+  - verb: slice
+    phrases: [slice an apple, slice the bread]
+    human_part: handle
+  - verb: carve
+    phrases: [carve the meat, carve the roast]
     human_part: handle
 mesh:
   recipe:

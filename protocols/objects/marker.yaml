@@ -9,7 +9,7 @@ parts:
     description: the cap with its clip
 uses:
   - verb: write
-    phrases: [write a note, write on the whiteboard, sign this, take notes, jot something down, write my name on it, make a sign, write on the board]
+    phrases: [write a note, write on the whiteboard, take notes, jot something down, write my name on it, make a sign, write on the board]
     human_part: barrel
   - verb: draw
     phrases: [draw a picture, draw a line, sketch something, colour this in, doodle]
@@ -19,6 +19,9 @@ uses:
     human_part: barrel
   - verb: mark
     phrases: [mark the spot, mark where to drill, mark the wood]
+    human_part: barrel
+  - verb: sign
+    phrases: [sign this, sign the form]
     human_part: barrel
 mesh:
   recipe:

@@ -7,10 +7,10 @@ parts:
   - name: handle
     description: the loop on the side of the mug
   - name: body
-    description: the cylindrical wall and bottom that hold the drink
+    description: the ceramic cylindrical wall and bottom that hold the drink
 uses:
   - verb: drink
-    phrases: [drink coffee, drink tea, have some coffee, sip my tea, drink from the mug, have a hot drink, drink hot chocolate]
+    phrases: [drink coffee, drink tea, have some coffee, drink from the mug, have a hot drink, drink hot chocolate]
     human_part: handle
   - verb: pour
     phrases: [pour milk, pour coffee into it, fill the cup]
@@ -20,6 +20,9 @@ uses:
     human_part: body
   - verb: brew
     phrases: [make a cup of tea, make some coffee]
+    human_part: handle
+  - verb: sip
+    phrases: [sip my tea, sip some coffee]
     human_part: handle
 vessel: true
 mesh:

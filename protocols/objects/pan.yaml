@@ -9,16 +9,25 @@ parts:
     description: the round pan with its rim and bottom
 uses:
   - verb: cook
-    phrases: [cook eggs in it, fry an egg, fry some bacon, heat some oil]
+    phrases: [cook eggs in it, fry an egg, fry some bacon]
     human_part: handle
   - verb: fry
-    phrases: [fry sausages, fry some fish, shallow fry, fry the onions, sear the steak, heat up some food]
+    phrases: [fry sausages, fry some fish, shallow fry, fry the onions]
     human_part: handle
   - verb: toss
     phrases: [toss the vegetables, toss the pancake in the pan, saute the onions]
     human_part: handle
   - verb: serve
     phrases: [put the food on the plate, pour the sauce out]
+    human_part: handle
+  - verb: heat
+    phrases: [heat some oil, heat up some food, put it on the hob, cook on the stove]
+    human_part: handle
+  - verb: toast
+    phrases: [toast some nuts, toast the spices]
+    human_part: handle
+  - verb: sear
+    phrases: [sear the steak, brown the meat]
     human_part: handle
 vessel: true
 mesh:

@@ -9,10 +9,10 @@ parts:
     description: the gripping jaws and the pivot
 uses:
   - verb: grip
-    phrases: [grip the wire, hold the nut, grab this small part, pinch it, hold this nut, pull this pin out]
+    phrases: [grip the wire, hold the nut, grab this small part, pinch it, hold this nut, pull this pin out, hold a nail in place]
     human_part: handles
   - verb: bend
-    phrases: [bend the wire, twist the wires together, straighten the nail, strip the wire, crimp the wire]
+    phrases: [bend the wire, bend the wire into a hook]
     human_part: handles
   - verb: cut
     phrases: [cut the wire, clip the wire]
@@ -22,6 +22,12 @@ uses:
     human_part: handles
   - verb: loosen
     phrases: [loosen a tight knot, loosen the clamp]
+    human_part: handles
+  - verb: strip
+    phrases: [strip the wire, crimp the wire]
+    human_part: handles
+  - verb: twist
+    phrases: [twist the wires together, twist this wire tight]
     human_part: handles
 mesh:
   recipe:

@@ -11,6 +11,9 @@ uses:
   - verb: tighten
     phrases: [tighten screws by hand, tighten the screws on my glasses]
     human_part: handle
+  - verb: turn
+    phrases: [turn the screw, turn screws by hand]
+    human_part: handle
   - verb: pry
     phrases: [pry open the lid, open the paint can, lever this open, open the battery cover]
     human_part: handle

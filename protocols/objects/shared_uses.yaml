@@ -39,3 +39,9 @@ shared_uses:
   - verb: kitchen
     phrases: [something from the kitchen, a kitchen utensil, the kitchen thing]
     objects: {knife: handle, spatula: handle, pan: handle}
+  - verb: freshen
+    phrases: [freshen up, get ready in the morning, tidy myself up]
+    objects: {toothbrush: handle, hairbrush: handle}
+  - verb: repair
+    phrases: [fix the bike, repair my bike]
+    objects: {wrench: handle, screwdriver: handle}

@@ -9,13 +9,16 @@ parts:
     description: the flat turner at the end
 uses:
   - verb: flip
-    phrases: [flip pancakes, flip the burger, turn the eggs, flip the omelette, flip the egg, flip the fish, turn the pancake over]
+    phrases: [flip pancakes, flip the burger, flip the omelette, flip the egg, flip the fish, slide it under the eggs]
     human_part: handle
   - verb: stir
     phrases: [stir the vegetables, move the food around]
     human_part: handle
   - verb: scrape
     phrases: [scrape the pan, lift the cookies off the tray, serve the lasagna]
+    human_part: handle
+  - verb: turn
+    phrases: [turn the eggs, turn the pancake over]
     human_part: handle
 mesh:
   recipe:

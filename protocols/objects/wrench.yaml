@@ -15,7 +15,10 @@ uses:
     phrases: [loosen the nut, loosen the bolt, undo this bolt]
     human_part: handle
   - verb: fix
-    phrases: [fix the bike, repair the faucet, fix the sink, take apart the bike, adjust the bike seat, fix a flat tyre, fix the leaking pipe, fix the tap]
+    phrases: [repair the faucet, fix the sink, take apart the bike, adjust the bike seat, fix a flat tyre, fix the leaking pipe, fix the tap]
+    human_part: handle
+  - verb: turn
+    phrases: [turn the nut, turn a hex nut, fit it over the nut]
     human_part: handle
 mesh:
   recipe:
