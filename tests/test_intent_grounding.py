@@ -434,3 +434,21 @@ def test_a_description_is_decided_by_most_of_its_part_words(grounder):
     assert (it.object, it.ambiguous) == ("drill", False)  # trigger and battery: the drill's grip
     it = grounder.ground("the one with the screw top, I need to open it", ["knife", "mug", "bottle"])
     assert (it.object, it.human_region) == ("bottle", "neck")  # described, and the use sets the part
+
+
+def test_size_colour_or_material_alone_asks(grounder):
+    it = grounder.ground("the plastic one", ["hairbrush", "controller", "bottle"])
+    assert it.ambiguous and "catalogue can check" in it.reason
+    assert grounder.lexicon.unverifiable_description("the big red one")
+    assert not grounder.lexicon.unverifiable_description("the one with the cap")
+
+
+def test_more_ways_to_say_a_part_or_a_place(grounder):
+    it = grounder.ground("the mug please, I'll hold it round the body", ["flashlight", "mug", "bottle"])
+    assert (it.object, it.human_region) == ("mug", "body")
+    it = grounder.ground("this egg's stuck to the pan, I need to get under it", ["pan", "spatula", "knife"])
+    assert it.object == "spatula"  # the pan is where the egg is
+    it = grounder.ground("the one with the cross-shaped tip", ["marker", "screwdriver", "hammer"])
+    assert it.object == "screwdriver"
+    it = grounder.ground("the bit of kit that makes holes in brick", ["drill", "screwdriver", "hammer"])
+    assert (it.object, it.human_region) == ("drill", "handle")  # "bit of kit" is no drill bit

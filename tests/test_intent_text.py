@@ -18,7 +18,7 @@ from pipeline.intent.text import clean_request, normalise
         ("no, not the screwdriver, the drill", "the drill", ("the screwdriver",)),
         ("the wrench, not the pliers", "the wrench", ("the pliers",)),
         ("the hammer, no wait, the wrench", "the wrench", ("the hammer",)),
-        ("I don't want the mug, give me the bottle", "i give me the bottle", ("the mug",)),
+        ("I don't want the mug, give me the bottle", "give me the bottle", ("the mug",)),
     ],
 )
 def test_negation_and_self_correction_split_wanted_from_ruled_out(said, positive, negative):

@@ -72,13 +72,13 @@ _CARRIER = re.compile(
     r"^(?:so |and |ok |okay |well |hey |robot )?(?:"
     r"(?:can|could|would|will) (?:you|i) (?:please )?(?:pass|give|hand|get|have|bring)(?: me)?"
     r"|i(?:'d| would) like(?: to)?|i want(?: to)?|i need(?: to)?|i have to|i'm going to|i am going to"
-    r"|give me|pass me|hand me|bring me|get me|pass|hand|give|may i have|let me|please"
+    r"|give me|pass me|hand me|bring me|get me|pass|hand|give|may i have|let me|please|just"
     r")\b\s*"
 )
 
 
 _GENERIC_HEAD = re.compile(
-    r"^(?:(?:the|a|an|that|this|my|your)\s+)?(?:\w+\s+)?(?:thing|one|tool|utensil|object|item|gadget|device|stuff)s?\b"
+    r"^(?:(?:the|a|an|that|this|my|your)\s+)?(?:\w+\s+)?(?:thing|one|tool|utensil|object|item|gadget|device|stuff|(?:bit|piece) of kit)s?\b"
     r"\s*(?:(?:that|which|i|you|we)\s+)?(?:(?:can|could|use|need|would|will)\s+)*(?:to\s+|for\s+|with\s+)?"
     r"|^(?:something|anything|whatever|what)\s+(?:(?:do|does|did|can|could|should|would|will)\s+)?"
     r"(?:(?:i|you|we|people)\s+)?(?:(?:can|could|use|need|would|will|usually)\s+)*(?:to\s+|for\s+|with\s+)?"
@@ -407,6 +407,9 @@ class EmbeddedGrounder:
                 reason = f"several objects on the table fit the name: {', '.join(order)}"
         elif len(described) == 1:
             chosen, confidence = described[0], cfg.named_confidence
+        elif self.lexicon.unverifiable_description(content):
+            chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
+            reason = "the description (size, colour or material) is not one the catalogue can check"
         elif described and self.lexicon.only_described(content):
             chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
             reason = f"the description fits several objects: {', '.join(ranked)}"

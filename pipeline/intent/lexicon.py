@@ -61,7 +61,7 @@ def content_stems(text: str) -> set[str]:
 
 
 #: Right before a name, these make it a place rather than the thing wanted ("in the pan").
-_LOCATIVE = re.compile(r"\b(?:in|into|on|onto|inside|of)\s+(?:(?:the|a|an|my|your|this|that)\s+)?$")
+_LOCATIVE = re.compile(r"\b(?:in|into|on|onto|inside|of|to|under)\s+(?:(?:the|a|an|my|your|this|that)\s+)?$")
 #: A description of the thing by its parts: "the one with the cap", "you hold by the handle".
 _DESCRIBING = re.compile(r"\b(?:with|by|has|having)\s+(.+)$")
 #: The requests that describe rather than name or use: "the one ...", "the thing ...", "something ...".
@@ -243,6 +243,15 @@ class Lexicon:
             return []
         return [o for o in objects if hits[o] == best]
 
+    def unverifiable_description(self, text: str) -> bool:
+        """Whether the request only describes the thing by size, shape, colour or material
+        ("the plastic one", "the big one"), which the catalogue does not record."""
+        a = _DESCRIBED_BY_WORD.match(text)
+        if not a or a.group(2).strip():
+            return False
+        words = set(a.group(1).split())
+        return bool(words) and words <= RELATIVE_WORDS
+
     def only_described(self, text: str) -> bool:
         """Whether the request is nothing but a description by parts ("the one with the
         cap", "the sharp one"), with no use or name besides it."""
@@ -270,7 +279,8 @@ class Lexicon:
         if pattern is None:
             alternation = "|".join(re.escape(normalise(p)) for p in sorted(parts, key=len, reverse=True))
             pattern = re.compile(
-                rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at)\s+(?:it\s+by\s+)?(?:the|its|it's)\s+({alternation})\b"
+                rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at|a?round)\s+"
+                rf"(?:it\s+(?:by|a?round)\s+)?(?:the|its|it's)\s+({alternation})\b"
             )
             self._part_re[object_id] = pattern
         m = pattern.search(text)

@@ -152,6 +152,8 @@ def _split_negation(text: str) -> tuple[str, list[str]]:
             positive.append(tokens[i])
             i += 1
             continue
+        if cue[0] in ("don't", "do") and positive and positive[-1] in ("i", "we"):
+            positive.pop()  # "i don't need the pan": the subject goes with its negated verb
         j = i + len(cue)
         span: list[str] = []
         while j < len(tokens) and tokens[j] != "," and not (span and tokens[j] in NEGATION_END):

@@ -18,7 +18,7 @@ uses:
     phrases: [break this, smash the tile, tap it into place]
     human_part: handle
   - verb: fix
-    phrases: [fix the fence, repair the chair]
+    phrases: [fix the fence, fix the gate]
     human_part: handle
   - verb: nail
     phrases: [nail the boards together, nail this down, bang in a nail, knock this in]

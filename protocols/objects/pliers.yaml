@@ -9,7 +9,7 @@ parts:
     description: the gripping jaws and the pivot
 uses:
   - verb: grip
-    phrases: [grip the wire, hold the nut, grab this small part, pinch it, hold this nut, pull this pin out, hold a nail in place]
+    phrases: [grip the wire, hold the nut, grab this small part, pinch it, hold this nut, pull this pin out, hold it in place, grip a small nail]
     human_part: handles
   - verb: bend
     phrases: [bend the wire, bend the wire into a hook]

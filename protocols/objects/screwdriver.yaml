@@ -6,7 +6,7 @@ parts:
   - name: handle
     description: the thick grip
   - name: shaft
-    description: the thin steel shaft and tip
+    description: the thin steel shaft and its cross-shaped or flat tip
 uses:
   - verb: tighten
     phrases: [tighten screws by hand, tighten the screws on my glasses]

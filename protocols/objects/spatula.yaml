@@ -6,7 +6,7 @@ parts:
   - name: handle
     description: the long grip
   - name: blade
-    description: the flat turner at the end
+    description: the flat, often slotted turner at the end
 uses:
   - verb: flip
     phrases: [flip pancakes, flip the burger, flip the omelette, flip the egg, flip the fish, slide it under the eggs]
