@@ -3,7 +3,8 @@
 Synthesises a few requests with several espeak-ng voices (into a temporary folder),
 end-points them with silero-vad and decodes them with pocketsphinx's `jsgf` (phrase
 bank grammar with n-gram fallback), `lm` (phrase-bank n-gram model) and `generic`
-(pocketsphinx's own English model) searches. Reports exact transcripts and whether the
+(pocketsphinx's own English model) searches; `jsgf` and `lm` both with the phrase bank of
+the objects on the table (`scene`, what the session runner uses) and of the whole catalogue. Reports exact transcripts and whether the
 embedded grounder then gets the object right. Needs espeak-ng and sox.
 
     python benchmarks/bench_asr.py [--out benchmarks/results/asr.json]
@@ -53,7 +54,11 @@ def main() -> int:
     from pipeline.intent.text import normalise
     from pipeline.intent.wav import read_wav
 
-    searches = {s: PocketSphinxASR(search=s) for s in PocketSphinxASR.SEARCHES}
+    engines = {s: PocketSphinxASR(search=s) for s in PocketSphinxASR.SEARCHES}
+    # label -> (recogniser, whether it is told the scene)
+    searches = {"jsgf scene": (engines["jsgf"], True), "jsgf all": (engines["jsgf"], False),
+                "lm scene": (engines["lm"], True), "lm all": (engines["lm"], False),
+                "generic": (engines["generic"], False)}
     grounder = EmbeddedGrounder()
     grounder.warm_up()
     stats = {s: {"exact": 0, "object": 0, "ms": []} for s in searches}
@@ -64,9 +69,9 @@ def main() -> int:
                 wav = Path(tmp) / f"{v.replace('+', '_')}_{i}.wav"
                 synthesise(text, v, wav)
                 utt = trim(read_wav(wav))
-                for s, asr in searches.items():
+                for s, (asr, told) in searches.items():
                     t0 = time.perf_counter()
-                    tr = asr.transcribe(utt)
+                    tr = asr.transcribe(utt, scene=scene if told else None)
                     stats[s]["ms"].append((time.perf_counter() - t0) * 1000)
                     exact = tr.text == normalise(text)
                     it = grounder.ground(tr.text or "-", scene) if tr.text else None
@@ -76,12 +81,12 @@ def main() -> int:
                     rows.append({"voice": v, "text": text, "search": s, "heard": tr.text, "used": tr.search,
                                  "exact": exact, "object_correct": got})
     n = len(VOICES) * len(REQUESTS)
-    print(f"{'search':10s} {'exact transcript':>18s} {'object correct':>16s} {'ms / request':>13s}")
+    print(f"{'search':11s} {'exact transcript':>18s} {'object correct':>16s} {'ms / request':>13s}")
     summary = {}
     for s, st in stats.items():
         ms = sum(st["ms"]) / len(st["ms"])
         summary[s] = {"exact": st["exact"] / n, "object_correct": st["object"] / n, "ms_mean": ms, "n": n}
-        print(f"{s:10s} {st['exact']:>9d}/{n} ({st['exact'] / n:5.1%}) {st['object']:>7d}/{n} ({st['object'] / n:5.1%}) {ms:13.1f}")
+        print(f"{s:11s} {st['exact']:>9d}/{n} ({st['exact'] / n:5.1%}) {st['object']:>7d}/{n} ({st['object'] / n:5.1%}) {ms:13.1f}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"summary": summary, "voices": VOICES, "rows": rows}, indent=2))
     print(f"wrote {args.out}")

@@ -110,6 +110,20 @@ def test_pocketsphinx_grammar_recognises_requests(sphinx, name, text):
     assert tr.backend == "pocketsphinx" and tr.search.startswith("jsgf") and tr.audio_s > 0.5
 
 
+def test_a_scene_narrows_the_phrase_bank_to_the_table(sphinx):
+    from pipeline.intent.phrasebank import PhraseBank
+
+    lex = lexicon_for()
+    bank = PhraseBank.for_scene(lex, ["drill", "hammer", "wrench"])
+    assert {"power drill", "spanner", "claw hammer"} <= set(bank.names)  # the table's synonyms
+    assert "scissors" in bank.names and "shears" not in bank.names  # other objects by plain name only
+    assert "drill a hole" in bank.uses and "cut paper" not in bank.uses
+    full = PhraseBank.from_lexicon(lex)
+    assert len(bank.names) < len(full.names) and len(bank.uses) < len(full.uses) / 3
+    tr = sphinx.transcribe(trim(read_wav(AUDIO / "give_drill.wav")), scene=("drill", "hammer", "wrench"))
+    assert tr.text == "give me the drill" and tr.search.endswith("/scene")
+
+
 @pytest.mark.slow
 def test_constrained_decoding_beats_the_generic_model(sphinx):
     """On the fixtures, the catalogue grammar hears the object far more often than pocketsphinx's own model."""

@@ -19,7 +19,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
-from typing import Callable, Protocol
+from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
@@ -37,7 +37,10 @@ class ASR(Protocol):
 
     name: str
 
-    def transcribe(self, utterance: Utterance) -> Transcript: ...
+    def transcribe(self, utterance: Utterance, scene: Sequence[str] | None = None) -> Transcript:
+        """`scene`: the objects on the table, when known; a backend may use them to narrow
+        its search (pocketsphinx) or bias it (whisper)."""
+        ...
 
 
 class ASRUnavailable(RuntimeError):
@@ -56,7 +59,7 @@ class TypedASR:
     def __init__(self, source: Callable[[], str] | str):
         self._source = source
 
-    def transcribe(self, utterance: Utterance | None = None) -> Transcript:
+    def transcribe(self, utterance: Utterance | None = None, scene: Sequence[str] | None = None) -> Transcript:
         t0 = time.perf_counter()
         text = self._source() if callable(self._source) else self._source
         return Transcript(
@@ -90,15 +93,18 @@ class PocketSphinxASR:
         self.search = search
         self.extra_sentences = tuple(extra_sentences)
         self._lock = threading.Lock()
-        self._decoders: dict[str, object] = {}
+        self._decoders: dict[object, object] = {}
+        self._scene_banks: dict[tuple[str, ...], PhraseBank] = {}
         self.bank: PhraseBank | None = None
         self.oov: tuple[str, ...] = ()  # phrase-bank words the dictionary lacks (their phrases are dropped)
         self.compounds: dict[str, str] = {}  # words pronounced as two dictionary words ("hairbrush")
 
-    def _decoder(self, kind: str):
-        """Decoders are built on first use and kept (about 0.2 s each)."""
-        if kind in self._decoders:
-            return self._decoders[kind]
+    def _decoder(self, kind: str, scene: tuple[str, ...] = ()):
+        """Decoders are built on first use and kept (about 0.2 s each), one set for the
+        whole catalogue and one per scene seen."""
+        key = (kind, scene) if scene and kind != "generic" else kind
+        if key in self._decoders:
+            return self._decoders[key]
         from pocketsphinx import Decoder
 
         if kind == "generic":
@@ -113,17 +119,19 @@ class PocketSphinxASR:
                     for p in [compound_pronunciation(probe, w)] if p
                 }
                 known = lambda w: probe.lookup_word(w) is not None or w in self.compounds  # noqa: E731
+                self._known_words = frozenset(w for w in full.words() if probe.lookup_word(w) is not None)
                 self.bank = full.restricted(known)
                 self.oov = tuple(sorted(w for w in full.words() if not known(w)))
+            bank = self.bank_for(scene)
             if kind == "jsgf":
                 # fillers off: end-pointed audio has no long silences, and with fillers on
                 # the grammar search tends to swallow words as silence
                 dec = Decoder(lm=None, loglevel="FATAL", fsgusefiller=False)
                 self._add_compounds(dec)
-                dec.add_jsgf_string("request", self.bank.jsgf("request"))
+                dec.add_jsgf_string("request", bank.jsgf("request"))
                 dec.activate_search("request")
             else:
-                sentences = [*self.bank.sentences(), *self.extra_sentences]
+                sentences = [*bank.sentences(), *self.extra_sentences]
                 with tempfile.NamedTemporaryFile("w", suffix=".arpa", delete=False) as fh:
                     fh.write(build_arpa(sentences, order=3))
                     path = fh.name
@@ -134,15 +142,24 @@ class PocketSphinxASR:
                     dec.activate_search("phrasebank")
                 finally:
                     os.unlink(path)
-        self._decoders[kind] = dec
+        self._decoders[key] = dec
         return dec
+
+    def bank_for(self, scene: tuple[str, ...] = ()) -> PhraseBank:
+        """The phrase bank decoding uses: the whole catalogue's, or one table's."""
+        if not scene:
+            return self.bank
+        if scene not in self._scene_banks:
+            known = lambda w: w in self._known_words or w in self.compounds  # noqa: E731
+            self._scene_banks[scene] = PhraseBank.for_scene(self.lexicon, scene, known)
+        return self._scene_banks[scene]
 
     def _add_compounds(self, dec) -> None:
         for word, phones in self.compounds.items():
             dec.add_word(word, phones, True)
 
-    def _decode(self, kind: str, pcm: bytes) -> tuple[str, float | None]:
-        dec = self._decoder(kind)
+    def _decode(self, kind: str, pcm: bytes, scene: tuple[str, ...] = ()) -> tuple[str, float | None]:
+        dec = self._decoder(kind, scene)
         dec.start_utt()
         dec.process_raw(pcm, full_utt=True)
         dec.end_utt()
@@ -155,19 +172,23 @@ class PocketSphinxASR:
             conf = None
         return hyp.hypstr.strip(), conf
 
-    def transcribe(self, utterance: Utterance) -> Transcript:
+    def transcribe(self, utterance: Utterance, scene: Sequence[str] | None = None) -> Transcript:
+        """With `scene`, decoding is narrowed to that table's objects (`PhraseBank.for_scene`)."""
         t0 = time.perf_counter()
         pcm = to_pcm16(_as_rate(utterance))
+        key = tuple(scene) if scene else ()
         with self._lock:
             if self.search == "jsgf":
-                text, conf = self._decode("jsgf", pcm)
+                text, conf = self._decode("jsgf", pcm, key)
                 used = "jsgf"
-                if not self.bank.matches(text):
-                    text, conf = self._decode("lm", pcm)
+                if not self.bank_for(key).matches(text):
+                    text, conf = self._decode("lm", pcm, key)
                     used = "jsgf>lm"
             else:
-                text, conf = self._decode(self.search, pcm)
+                text, conf = self._decode(self.search, pcm, key)
                 used = self.search
+            if key and self.search != "generic":
+                used += "/scene"
         return Transcript(
             text=text, backend=self.name, elapsed_ms=(time.perf_counter() - t0) * 1000.0,
             audio_s=utterance.duration_s, search=used, confidence=conf,
@@ -228,11 +249,16 @@ class WhisperASR:
         names = sorted({o.name.lower() for o in self.lexicon.catalogue})
         self.prompt = "Objects on the table: " + ", ".join(names) + "."
 
-    def transcribe(self, utterance: Utterance) -> Transcript:
+    def transcribe(self, utterance: Utterance, scene: Sequence[str] | None = None) -> Transcript:
+        """With `scene`, the prompt names the objects on this table first."""
         t0 = time.perf_counter()
         audio = _as_rate(utterance)
+        prompt = self.prompt
+        if scene:
+            here = [self.lexicon.catalogue[o].name.lower() for o in scene if o in self.lexicon.catalogue]
+            prompt = "Objects on the table: " + ", ".join(here) + "."
         segments, _info = self._model.transcribe(
-            audio, language=self.language, beam_size=self.beam_size, initial_prompt=self.prompt,
+            audio, language=self.language, beam_size=self.beam_size, initial_prompt=prompt,
             vad_filter=False, condition_on_previous_text=False,
         )
         segments = list(segments)

@@ -52,6 +52,24 @@ class PhraseBank:
         bank = cls(tuple(names), tuple(uses))
         return bank.restricted(known) if known else bank
 
+    @classmethod
+    def for_scene(cls, lexicon: Lexicon, scene: Iterable[str],
+                  known: Callable[[str], bool] | None = None) -> "PhraseBank":
+        """Phrases for one table: every name and use phrase of the objects on it, and only
+        the plain names of the others (so "the hammer" can still be heard, and answered
+        with "not on the table", without their synonyms and uses widening the search)."""
+        on_table = set(scene)
+        names: set[str] = set()
+        for oid, ns in lexicon.names.items():
+            if oid in on_table:
+                names.update(ns)
+            else:
+                spec = lexicon.catalogue[oid]
+                names.update(n for n in ns if n in {oid.replace("_", " "), spec.name.lower()})
+        uses = sorted({p.text for p in lexicon.phrases if p.use is not None and p.object in on_table})
+        bank = cls(tuple(sorted(names)), tuple(uses))
+        return bank.restricted(known) if known else bank
+
     def restricted(self, known: Callable[[str], bool]) -> "PhraseBank":
         def keep(phrases: Iterable[str]) -> tuple[str, ...]:
             return tuple(p for p in phrases if all(known(w) for w in p.split()))

@@ -30,7 +30,7 @@ def intent_from_speech(utterance: Utterance, scene: Sequence[str], asr: ASR, gro
     `reason` saying so, so the runner asks the participant to repeat.
     """
     heard = trim(utterance) if endpoint else utterance
-    tr = asr.transcribe(heard)
+    tr = asr.transcribe(heard, scene=tuple(scene))
     if not tr.text.strip():
         it = Intent(
             utterance="", object=None, human_region=None, robot_region=None, hand=default_hand, template="",
