@@ -4,10 +4,13 @@ Figures: share of unambiguous requests with the right object AND human region (a
 hand, where the request names one) that are not flagged; share of ambiguous requests
 flagged (ambiguous, or no object); ms per request warm; model load time separately.
 The decision thresholds were chosen on the odd-numbered requests, so the even half is
-reported on its own as held-out figures. Rows with a `"split"` field (`heldout2`,
-`heldout3`) are further held-out sets, each written and committed before the method it
-was meant to measure was run on it; they are reported on their own and are not part of
-the main set's figures. Tuning runs pass `--main-only` so that they never see them.
+reported on its own as held-out figures. Rows with a `"split"` field (`heldout2` ...
+`heldout11`) are further held-out sets, each written and committed before the version it
+was meant to measure was run on it; from `heldout7` on they were written blind (from the
+labelling rule and the objects' parts only, without the catalogue's words). They are
+reported on their own and are not part of the main set's figures. Tuning runs leave the
+newest one out (`--exclude-split`) so that they never see it; docs/intent.md lists which
+set was clean for which version.
 
 `--ablations` also grounds the set with parts of the method switched off (the activity
 test, the verbs that open use phrases, the verb bonus, cue agreement, the workpiece test), the model loaded once;
