@@ -292,17 +292,18 @@ def test_a_use_shared_by_two_scene_objects_asks_but_an_own_use_decides(grounder)
 def test_a_close_call_on_a_shared_verb_is_decided_by_the_workpiece(grounder):
     from pipeline.intent.grounding import EmbeddedConfig
 
-    scene = ["scissors", "knife", "hairbrush"]
-    it = grounder.ground("I need to cut my fringe", scene)  # knife and scissors both cut; a fringe is hair
+    scene = ["scissors", "knife", "marker"]
+    utterance = "I want to cut out this picture"  # knife and scissors both cut; "cut this out" is the scissors'
+    it = grounder.ground(utterance, scene)
     assert (it.object, it.human_region) == ("scissors", "handles") and not it.ambiguous
     s = {a.object: a.score for a in it.alternatives}
     assert abs(s["scissors"] - s["knife"]) < grounder.config.margin  # whole sentences: a close call
     # the same measured independently: the workpieces' cosines, recomputed here
-    v = grounder.embedder.encode(["my fringe", "my hair", "bread"])
+    v = grounder.embedder.encode(["out this picture", "this out", "the cake"])
     assert float(v[0] @ v[1]) - float(v[0] @ v[2]) >= grounder.config.margin
     plain = EmbeddedGrounder(lexicon=grounder.lexicon, embedder=grounder.embedder,
                              config=EmbeddedConfig(workpiece_test=False))
-    assert plain.ground("I need to cut my fringe", scene).ambiguous
+    assert plain.ground(utterance, scene).ambiguous
     # a workpiece nothing fits well leaves the doubt: "cut this in half" fits both
     assert grounder.ground("I need to cut this in half", ["knife", "scissors", "mug"]).ambiguous
 
@@ -452,3 +453,22 @@ def test_more_ways_to_say_a_part_or_a_place(grounder):
     assert it.object == "screwdriver"
     it = grounder.ground("the bit of kit that makes holes in brick", ["drill", "screwdriver", "hammer"])
     assert (it.object, it.human_region) == ("drill", "handle")  # "bit of kit" is no drill bit
+
+
+def test_informal_carriers_and_bare_activities_with_a_beneficiary(grounder):
+    it = grounder.ground("Grab me a comb.", ["scissors", "hairbrush", "toothbrush"])
+    assert it.object is None and "not a catalogue object" in it.reason  # a comb is no hairbrush
+    it = grounder.ground("Chuck us the combis, would you?", ["pliers", "screwdriver", "wrench"])
+    assert it.object == "pliers" and not it.ambiguous
+    it = grounder.ground("loosen this for me", ["pliers", "screwdriver", "wrench"])  # "for me" names no workpiece
+    assert it.ambiguous and len(it.candidates) >= 2
+
+
+def test_what_a_described_thing_does_decides_among_the_described(grounder):
+    lex = grounder.lexicon
+    assert lex.description_rest("the thing with jaws that snips wire") == "snips wire"
+    assert lex.description_rest("the one with the cap") == ""
+    it = grounder.ground("The one with the wide flat blade for flipping.", ["spatula", "pan", "knife"])
+    assert (it.object, it.ambiguous) == ("spatula", False)
+    it = grounder.ground("The one with the trigger.", ["drill", "controller", "hammer"])  # both have triggers
+    assert it.ambiguous and set(it.candidates) == {"drill", "controller"}

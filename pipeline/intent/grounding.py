@@ -73,6 +73,7 @@ _CARRIER = re.compile(
     r"(?:can|could|would|will) (?:you|i) (?:please )?(?:pass|give|hand|get|have|bring)(?: me)?"
     r"|i(?:'d| would) like(?: to)?|i want(?: to)?|i need(?: to)?|i have to|i'm going to|i am going to"
     r"|give me|pass me|hand me|bring me|get me|pass|hand|give|may i have|let me|please|just"
+    r"|(?:grab|chuck|toss|fetch|pass|give|hand|get|bring) (?:me|us)|(?:can|could|may) i borrow|lend me"
     r")\b\s*"
 )
 
@@ -96,8 +97,12 @@ GENERIC_PHRASES = (
 #: and these ("fix this with", "cut something") names only an activity.
 DEICTIC_WORDS = frozenset(
     "this that these those it them something anything some stuff thing things with for up here there now "
-    "a an the bit out please again too".split()
+    "a an the bit out please again too me us you".split()
 )
+
+
+#: Words that on their own name no workpiece ("unscrew *this*", "loosen *this for me*").
+_NO_WORKPIECE = frozenset("this that these those it them me us you for with something anything some the a an please".split())
 
 
 def activity_only(core: str) -> str | None:
@@ -208,7 +213,7 @@ class EmbeddedGrounder:
         if self._bank is None:
             self._bank = self._cache.get([p.text for p in self.lexicon.phrases])
             self._generic = self._cache.get(list(GENERIC_PHRASES))
-            texts = [p.workpiece for p in self.lexicon.phrases]
+            texts = [p.workpiece if set(p.workpiece.split()) - _NO_WORKPIECE else "" for p in self.lexicon.phrases]
             todo = sorted({t for t in texts if t})
             vecs = dict(zip(todo, self._cache.get(todo))) if todo else {}
             zero = np.zeros(self._bank.shape[1], dtype=self._bank.dtype)
@@ -294,7 +299,7 @@ class EmbeddedGrounder:
         """A use of a named object picked by the verb said with the name ("sync the
         controller": "sync" opens one of its pairing phrases), when all such uses agree on
         the part the human holds; the index of one of their phrases, else -1."""
-        words = said.split()
+        words = [w for w in said.split() if w != "re"]  # "re-sync" -> "sync"
         if not words:
             return -1
         v = verb_stem(words[0])
@@ -357,9 +362,13 @@ class EmbeddedGrounder:
             if described:  # only the objects with the parts described stay in question
                 open_ids = described
         core = strip_generic_head(content)
+        if len(described) > 1 and (rest := self.lexicon.description_rest(content)):
+            core = rest  # "the thing with jaws that snips wire": what it does decides among them
         residual = _remove_names(self.lexicon, content, named) if named else ""
         core_words = core.split()
         workpiece = " ".join(core_words[1:]) if cfg.workpiece_test and len(core_words) > 1 else ""
+        if not set(workpiece.split()) - _NO_WORKPIECE:
+            workpiece = ""  # "loosen this for me": nothing to compare
         full, core_sims, res_sims, _, generic = self._sims([content, core, residual, workpiece])
         workpiece_vec = self._last_vectors.get(workpiece) if workpiece else None
         sims = core_sims if core_sims is not None else full

@@ -66,7 +66,7 @@ _LOCATIVE = re.compile(r"\b(?:in|into|on|onto|inside|of|to|under)\s+(?:(?:the|a|
 _DESCRIBING = re.compile(r"\b(?:with|by|has|having)\s+(.+)$")
 #: The requests that describe rather than name or use: "the one ...", "the thing ...", "something ...".
 _DESCRIBED_THING = re.compile(
-    r"^(?:(?:the|a|an|that|this)\s+)?(?:\w+\s+)?(?:one|thing|tool|object|item|gadget)s?\b|^something\b"
+    r"^(?:(?:the|a|an|that|this|whichever|which)\s+)?(?:\w+\s+)?(?:one|thing|tool|object|item|gadget)s?\b|^something\b"
 )
 #: Size and shape words are relative (every handle is "long" next to a mug's): they describe
 #: no part well enough to pick an object by.
@@ -76,7 +76,7 @@ RELATIVE_WORDS = frozenset(
 )
 #: "the sharp one", "the battery one that spins": words of the parts before "one"/"thing".
 _DESCRIBED_BY_WORD = re.compile(r"^(?:the|a|an|that|this)\s+((?:\w+\s+){1,2})(?:one|thing)s?\b(.*)$")
-_DESCRIBING_HEAD = frozenset("thing object tool item hold grab take need want give pass hand".split())
+_DESCRIBING_HEAD = frozenset("thing object tool item hold grab take need want give pass hand whichever which".split())
 _DESCRIPTION_END = re.compile(
     r"\s*(?:,|\b(?:that|which|to|for|so|when|i|you|we|i'll|i'm|i'd)\b)\s*"
 )
@@ -242,6 +242,18 @@ class Lexicon:
         if best == 0 or 2 * best < len(words):
             return []
         return [o for o in objects if hits[o] == best]
+
+    def description_rest(self, text: str) -> str:
+        """What a description by parts says besides the parts ("snips wire" in "the thing
+        with jaws that snips wire"), '' when nothing."""
+        m = _DESCRIBING.search(text)
+        if m and _DESCRIBED_THING.match(text):
+            parts = _DESCRIPTION_END.split(m.group(1), maxsplit=1)
+            return parts[1].strip() if len(parts) > 1 else ""
+        a = _DESCRIBED_BY_WORD.match(text)
+        if a:
+            return re.sub(r"^(?:that|which)\s+", "", a.group(2).strip())
+        return ""
 
     def unverifiable_description(self, text: str) -> bool:
         """Whether the request only describes the thing by size, shape, colour or material

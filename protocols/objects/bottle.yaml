@@ -9,16 +9,16 @@ parts:
     description: the narrow top with the screw-on cap or lid
 uses:
   - verb: drink
-    phrases: [drink from the bottle, take a swig from the bottle]
+    phrases: [drink from the bottle, take a swig from the bottle, have a sip from the bottle]
     human_part: body
   - verb: pour
     phrases: [pour a glass, fill my glass]
     human_part: body
   - verb: open
-    phrases: [open the bottle, take the cap off, carry the bottle by the neck, unscrew the cap, twist the cap off]
+    phrases: [open the bottle, take the cap off, carry the bottle by the neck, unscrew the cap, twist the cap off, unscrew the lid]
     human_part: neck
   - verb: carry
-    phrases: [refill the bottle, take water on a hike, keep water with me, stay hydrated, fill up the bottle, go for a run, take it to the gym]
+    phrases: [refill the bottle, take water on a hike, keep water with me, stay hydrated, fill up the bottle, go for a run, take it to the gym, fill it up to take with me, take it on a bushwalk]
     human_part: body
 vessel: true
 mesh:

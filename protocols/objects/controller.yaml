@@ -6,10 +6,10 @@ parts:
   - name: grips
     description: the two handles held by the palms
   - name: body
-    description: the centre with the buttons, thumbsticks and sticks
+    description: the centre with the buttons, thumbsticks, triggers and sticks
 uses:
   - verb: play
-    phrases: [play a game, play video games, game, play with my friends, pause the game]
+    phrases: [play a game, play video games, game, play with my friends, pause the game, play this level]
     human_part: grips
   - verb: control
     phrases: [steer the car in the game, control the drone, move the character]

@@ -9,7 +9,7 @@ parts:
     description: the wide lens end
 uses:
   - verb: light
-    phrases: [see in the dark, light up the cupboard, look under the bed, shine a light, read in the dark, find my way in the dark, it is too dark to see, light this up, look inside the cupboard, the power is out, there is a power cut, the lights went out]
+    phrases: [see in the dark, light up the cupboard, look under the bed, shine a light, read in the dark, find my way in the dark, it is too dark to see, light this up, look inside the cupboard, the power is out, there is a power cut, the lights went out, go up into the loft, somewhere with no light]
     human_part: barrel
   - verb: search
     phrases: [find something under the sofa, look into the engine, check the fuse box]

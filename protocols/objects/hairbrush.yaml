@@ -9,7 +9,7 @@ parts:
     description: the paddle with bristles
 uses:
   - verb: brush
-    phrases: [brush my hair, comb my hair, untangle my hair, do my hair, get the knots out of my hair, tidy my hair]
+    phrases: [brush my hair, comb my hair, untangle my hair, do my hair, get the knots out of my hair, tidy my hair, my hair is a mess]
     human_part: handle
   - verb: style
     phrases: [style my hair, blow dry my hair, smooth my hair]

@@ -21,7 +21,7 @@ uses:
     phrases: [fix the fence, fix the gate]
     human_part: handle
   - verb: nail
-    phrases: [nail the boards together, nail this down, bang in a nail, knock this in]
+    phrases: [nail the boards together, nail this down, bang in a nail, knock this in, bash them down, knock in the tent pegs]
     human_part: handle
 mesh:
   recipe:

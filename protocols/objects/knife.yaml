@@ -6,7 +6,7 @@ parts:
   - name: handle
     description: the grip behind the blade
   - name: blade
-    description: the sharp steel blade
+    description: the sharp steel blade, plain or serrated
 uses:
   - verb: cut
     phrases: [cut bread, cut vegetables, cut the tomato, cut some cheese, cut the cake, cut the fruit, cut a steak, fillet the fish, make a sandwich, make a salad]

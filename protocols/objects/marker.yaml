@@ -15,7 +15,7 @@ uses:
     phrases: [draw a picture, draw a line, sketch something, colour this in, doodle]
     human_part: barrel
   - verb: label
-    phrases: [label the box, mark this spot, highlight the text]
+    phrases: [label the box, mark this spot, highlight the text, mark which is which, label the jars]
     human_part: barrel
   - verb: mark
     phrases: [mark the spot, mark where to drill, mark the wood]

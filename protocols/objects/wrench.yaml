@@ -6,7 +6,7 @@ parts:
   - name: handle
     description: the flat shank
   - name: head
-    description: the jaw end that fits the nut
+    description: the jaw end that fits the nut, with the little wheel that opens an adjustable one
 uses:
   - verb: tighten
     phrases: [tighten the bolt, tighten this nut, tighten the pipe]
