@@ -472,3 +472,21 @@ def test_what_a_described_thing_does_decides_among_the_described(grounder):
     assert (it.object, it.ambiguous) == ("spatula", False)
     it = grounder.ground("The one with the trigger.", ["drill", "controller", "hammer"])  # both have triggers
     assert it.ambiguous and set(it.candidates) == {"drill", "controller"}
+
+
+def test_a_longer_name_of_something_else_shadows_a_catalogue_word(grounder):
+    it = grounder.ground("Can you hand me the TV remote?", ["bottle", "flashlight", "controller"])
+    assert it.object is None and "tv remote" in it.reason
+    assert grounder.ground("pass me the remote", ["bottle", "flashlight", "controller"]).object == "controller"
+    it = grounder.ground("Pass me a spoon so I can stir my tea", ["mug", "knife", "bottle"])
+    assert it.object is None and "spoon" in it.reason
+
+
+def test_a_vessel_breaks_an_exact_tie_of_a_shared_use(grounder):
+    scene = ["spatula", "pan", "knife"]
+    it = grounder.ground("I need to fry these mushrooms", scene)  # frying: pan and spatula
+    assert it.ambiguous and set(it.candidates) == {"pan", "spatula"}
+    it = grounder.ground("what do I fry these mushrooms in?", scene)
+    assert (it.object, it.ambiguous) == ("pan", False)
+    it = grounder.ground("I want to take this apart", ["bottle", "screwdriver", "pliers"])
+    assert it.ambiguous and set(it.candidates) == {"screwdriver", "pliers"}

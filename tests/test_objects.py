@@ -187,5 +187,8 @@ def test_shipped_shared_uses_cover_the_customary_pairs(catalogue):
 
     assert {"scissors", "pliers"} <= sharing("knife")  # cable ties: all three cut them
     assert "spatula" in sharing("pan") and "bottle" in sharing("mug") and "drill" in sharing("screwdriver")
-    assert "pliers" not in sharing("wrench")  # pliers on a bolt are makeshift, not a shared use
+    # pliers on a bolt are makeshift: no use the wrench shares with the pliers is about bolts or nuts
+    bolts = [p for u in catalogue["wrench"].uses if "pliers" in u.shared_with for p in u.phrases
+             if "bolt" in p or "nut" in p]
+    assert bolts == []
     assert {o.id for o in catalogue if o.vessel} == {"pan", "mug", "bottle"}

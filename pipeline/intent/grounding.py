@@ -443,6 +443,11 @@ class EmbeddedGrounder:
             reason = "the request names nothing specific"
         else:
             s = np.array([scores[o][0] for o in ranked])
+            tied = [o for o, v in zip(ranked, s) if s[0] - v < 1e-9]
+            vessels = [o for o in tied if o in self.lexicon.vessels]
+            if len(tied) > 1 and len(vessels) == 1 and _INSIDE.search(core or content):
+                # an exact tie (a shared use: "fry") has no leader; "what do I fry these in" is the vessel
+                ranked = [vessels[0], *(o for o in ranked if o != vessels[0])]
             probs = np.exp((s - s.max()) / cfg.temperature)
             probs /= probs.sum()
             confidence = float(probs[0])

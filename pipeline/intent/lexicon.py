@@ -66,7 +66,7 @@ _LOCATIVE = re.compile(r"\b(?:in|into|on|onto|inside|of|to|under)\s+(?:(?:the|a|
 _DESCRIBING = re.compile(r"\b(?:with|by|has|having)\s+(.+)$")
 #: The requests that describe rather than name or use: "the one ...", "the thing ...", "something ...".
 _DESCRIBED_THING = re.compile(
-    r"^(?:(?:the|a|an|that|this|whichever|which)\s+)?(?:\w+\s+)?(?:one|thing|tool|object|item|gadget)s?\b|^something\b"
+    r"^(?:(?:the|a|an|that|this|whichever|which)\s+)?(?:\w+\s+){0,2}(?:one|thing|tool|object|item|gadget)s?\b|^something\b"
 )
 #: Size and shape words are relative (every handle is "long" next to a mug's): they describe
 #: no part well enough to pick an object by.
@@ -137,11 +137,12 @@ class Lexicon:
         others = [normalise(n) for n in catalogue.other_things if normalise(n) not in own]
         alternation = "|".join(re.escape(n) for n in sorted(others, key=len, reverse=True))
         #: a request that is only a noun phrase naming a thing outside the catalogue ("a pencil")
+        self._other_any = re.compile(rf"\b(?:{alternation})(?:s|es)?\b") if others else None
         self._other_re = (
             re.compile(
                 r"^(?:(?:do you have|have you got|you got|is there|are there|got|any)\s+)?"
                 r"(?:(?:the|a|an|my|your|some|any|that|this|those|these)\s+(?:pair of\s+)?(?:(?!(?:one|thing|for|with|to|of)\b)\w+\s+){0,2})?"
-                rf"({alternation})(?:s|es)?$"
+                rf"({alternation})(?:s|es)?(?:\s+(?:so|to|for|because|and)\b.*)?$"
             )
             if others else None
         )
@@ -192,7 +193,10 @@ class Lexicon:
     def mentions(self, text: str) -> list[Mention]:
         """Objects named in `text`, longest phrase first, skipping verb uses ("to drill")."""
         out: list[Mention] = []
+        shadows = [(o.start(), o.end()) for o in self._other_any.finditer(text)] if self._other_any else []
         for m in self._name_re.finditer(text):
+            if any(a <= m.start() and m.end() <= b and (b - a) > (m.end() - m.start()) for a, b in shadows):
+                continue  # "the tv remote": a longer name of something else
             before = text[: m.start()].split()
             if before and before[-1] in VERB_CONTEXT:
                 continue

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: marker
 name: Marker pen
-synonyms: [marker, marker pen, felt pen, felt-tip pen, sharpie, highlighter, pen, magic marker, permanent marker, felt tip, whiteboard marker, texta, expo marker, stabilo, posca, crayola marker, dry-erase marker, dry erase marker, whiteboard pen, felt-tipped pen, felt tip pen]
+synonyms: [marker, marker pen, felt pen, felt-tip pen, sharpie, highlighter, pen, magic marker, permanent marker, felt tip, whiteboard marker, texta, expo marker, stabilo, posca, crayola marker, dry-erase marker, dry erase marker, whiteboard pen, felt-tipped pen, felt tip pen, vivid]
 parts:
   - name: barrel
     description: the body of the pen

@@ -26,6 +26,9 @@ other_things: [
   lipstick, makeup, mirror, hairdryer, hair dryer, straightener, hair tie, towel, tissue, sponge,
   glasses, sunglasses, watch, ring, wallet, purse, card, coin, money, ticket, key, phone,
   tablet, laptop, keyboard, mouse, headphones, earbuds, speaker, camera,
+  # names that contain a catalogue word but are something else
+  tv remote, remote control, television remote, drill bit, bottle opener, measuring cup, paint brush, paintbrush,
+  nail brush, toilet brush, pizza cutter, stanley knife, pocket knife, penknife, swiss army knife, wooden spoon,
   # around the house
   candle, lighter, match, umbrella, hat, scarf, glove, jacket, shoe, sock, bag, backpack, box,
   basket, blanket, pillow, cushion, toy, ball, dice, puzzle, plant, flower, vase, broom, mop,

@@ -9,10 +9,7 @@ parts:
     description: the round pan with its rim and bottom
 uses:
   - verb: cook
-    phrases: [cook eggs in it, fry an egg, fry some bacon]
-    human_part: handle
-  - verb: fry
-    phrases: [fry sausages, fry some fish, shallow fry, fry the onions]
+    phrases: [cook eggs in it, cook something in it]
     human_part: handle
   - verb: toss
     phrases: [toss the vegetables, toss the pancake in the pan, saute the onions]

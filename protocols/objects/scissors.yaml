@@ -12,7 +12,7 @@ uses:
     phrases: [cut paper, cut a ribbon, cut this out, cut out a coupon, cut some fabric, give a haircut, cut my hair, cut the flowers, cut the wrapping paper, cut out shapes, cut the thread, cut pictures out of a magazine, make my fringe shorter]
     human_part: handles
   - verb: trim
-    phrases: [trim, trim the thread, trim the edges, snip the tag off]
+    phrases: [trim, trim the thread, trim the edges, snip the tag off, cut the label off my shirt]
     human_part: handles
 mesh:
   recipe:

@@ -45,3 +45,9 @@ shared_uses:
   - verb: repair
     phrases: [fix the bike, repair my bike]
     objects: {wrench: handle, screwdriver: handle}
+  - verb: fry
+    phrases: [fry an egg, fry some bacon, fry sausages, fry some fish, shallow fry, fry the onions]
+    objects: {pan: handle, spatula: handle}
+  - verb: dismantle
+    phrases: [take this apart, take something apart, dismantle this]
+    objects: {screwdriver: handle, pliers: handles, wrench: handle, drill: handle}
