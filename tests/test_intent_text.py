@@ -19,6 +19,8 @@ from pipeline.intent.text import clean_request, normalise
         ("the wrench, not the pliers", "the wrench", ("the pliers",)),
         ("the hammer, no wait, the wrench", "the wrench", ("the hammer",)),
         ("I don't want the mug, give me the bottle", "give me the bottle", ("the mug",)),
+        ("not the hammer or the pliers, the other one", "the other one", ("the hammer or the pliers",)),
+        ("I don't want to use the drill, I'll turn it by hand", "i'll turn it by hand", ("to use the drill",)),
     ],
 )
 def test_negation_and_self_correction_split_wanted_from_ruled_out(said, positive, negative):

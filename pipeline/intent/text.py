@@ -158,7 +158,9 @@ def _split_negation(text: str) -> tuple[str, list[str]]:
         span: list[str] = []
         while j < len(tokens) and tokens[j] != "," and not (span and tokens[j] in NEGATION_END):
             # a second noun phrase starts a new, positive span: "not the knife the scissors"
-            if tokens[j] in DETERMINERS and any(t not in DETERMINERS for t in span):
+            # ("not the knife or the scissors" and "don't want to use the drill" stay negated)
+            if (tokens[j] in DETERMINERS and any(t in DETERMINERS for t in span)
+                    and any(t not in DETERMINERS for t in span) and span[-1] not in ("or", "and", "nor")):
                 break
             span.append(tokens[j])
             j += 1
