@@ -218,3 +218,12 @@ def test_command_reads_the_scene_from_an_image_and_asks_the_llm(script, tmp_path
     data = json.loads(r.stdout)
     assert data["scene"] == ["scissors", "knife", "mug"] and data["object"] == "scissors"
     assert "teapot" in r.stderr
+
+
+def test_the_scene_description_says_which_uses_other_objects_share():
+    from pipeline.intent.lexicon import lexicon_for
+    from pipeline.intent.llm import scene_description
+
+    text = scene_description(["mug", "bottle"], lexicon_for())
+    assert "also served by: bottle" in text and "also served by: mug" in text
+    assert "drink coffee" in text  # the mug's own uses are there too

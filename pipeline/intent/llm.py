@@ -54,7 +54,8 @@ def scene_description(scene: Sequence[str], lexicon: Lexicon) -> str:
         lines.append(f"- {oid} ({spec.name}); also called: {', '.join(spec.synonyms) or '-'}")
         lines.append(f"  parts: {', '.join(spec.parts)} (by default the human holds the {spec.human_part})")
         for use in spec.uses:
-            lines.append(f"  use '{use.verb}' (the human holds the {use.human_part}): {'; '.join(use.phrases)}")
+            shared = f"; also served by: {', '.join(use.shared_with)}" if use.shared_with else ""
+            lines.append(f"  use '{use.verb}' (the human holds the {use.human_part}{shared}): {'; '.join(use.phrases)}")
     return "\n".join(lines)
 
 
