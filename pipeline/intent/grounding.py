@@ -221,23 +221,22 @@ class EmbeddedGrounder:
         return self._bank
 
     # ------------------------------------------------------------------ scoring
-    def _sims(self, texts: Sequence[str]) -> tuple[np.ndarray | None, ...]:
-        """Cosines of each text with every phrase of the bank, and with the generic phrases.
+    def _sims(self, texts: Sequence[str]) -> tuple[tuple[np.ndarray | None, ...], float | None, dict[str, np.ndarray]]:
+        """Cosines of each text with every phrase of the bank, the best cosine of the
+        evidence with the generic phrases, and the texts' vectors.
 
         All texts are embedded in one batch (a request costs one model call).
         """
         bank = self._phrase_vectors()
         todo = [t for t in dict.fromkeys(texts) if t]
         if not todo:
-            self._last_vectors = {}
-            return tuple(None for _ in texts) + (None,)
+            return tuple(None for _ in texts), None, {}
         vecs = dict(zip(todo, self.embedder.encode(todo)))
-        self._last_vectors = vecs
         out = tuple((bank @ vecs[t]) if t else None for t in texts)
         # what is left after "the tool for ..." is the evidence; with nothing left, the whole request
         probe = texts[1] if len(texts) > 1 and texts[1] else texts[0]
         generic = float((self._generic @ vecs[probe]).max()) if probe else None
-        return out + (generic,)
+        return out, generic, vecs
 
     def _workpiece_winner(self, vec: np.ndarray | None, close: Sequence[str]) -> str | None:
         """The close object whose use phrases' workpieces fit the request's clearly best."""
@@ -369,8 +368,8 @@ class EmbeddedGrounder:
         workpiece = " ".join(core_words[1:]) if cfg.workpiece_test and len(core_words) > 1 else ""
         if not set(workpiece.split()) - _NO_WORKPIECE:
             workpiece = ""  # "loosen this for me": nothing to compare
-        full, core_sims, res_sims, _, generic = self._sims([content, core, residual, workpiece])
-        workpiece_vec = self._last_vectors.get(workpiece) if workpiece else None
+        (full, core_sims, res_sims, _), generic, vectors = self._sims([content, core, residual, workpiece])
+        workpiece_vec = vectors.get(workpiece) if workpiece else None
         sims = core_sims if core_sims is not None else full
         scores = self._scores(sims, open_ids)
         verb = core.split()[0] if core else ""
