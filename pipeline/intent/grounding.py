@@ -327,6 +327,88 @@ class EmbeddedGrounder:
         telling = [p for p in pointers if p and len(p) < len(close)]  # a cue every close object shares says nothing
         return bool(telling) and all(p == {leader} for p in telling)
 
+    def _ruled_out(self, clean: CleanRequest, scene_ids: Sequence[str]) -> list[str]:
+        """Scene objects a negation or a correction rules out. A name said again after a
+        correction ("the cup- sorry, the mug") is not ruled out, unless the speaker asks
+        for "the other" one ("not the hairbrush, the other brush")."""
+        said = set() if re.search(r"\bother\b", clean.positive) else {
+            m.object for m in self.lexicon.mentions(clean.positive) if not m.located and not m.by_head}
+        excluded: list[str] = []
+        for span in clean.negative:
+            for m in self.lexicon.mentions(span):
+                if not m.by_head and m.object in scene_ids and m.object not in excluded and m.object not in said:
+                    excluded.append(m.object)
+        return excluded
+
+    def _choice_regions(self, chosen: str, named: Sequence[str], described: Sequence[str], content: str,
+                        residual: str, res_sims: np.ndarray | None, scores: dict[str, tuple[float, int]],
+                        clean: CleanRequest) -> tuple[str, str, str | None]:
+        """(human, robot, use) of the chosen object: for a named one from what is said
+        besides the name (or the verb said with it), for a description by parts the
+        defaults, otherwise from the use phrase that matched."""
+        if chosen in named:
+            s_use, j = self._use_scores(res_sims, chosen)
+            if s_use < self.config.named_region_min_score:
+                j = self._use_by_verb(chosen, residual)
+                s_use = 1.0 if j >= 0 else s_use
+            return self._regions(chosen, j, s_use, clean)
+        s, j = scores[chosen]
+        if chosen in described and self.lexicon.only_described(content):
+            j = -1  # a description of the thing says nothing about its use
+        return self._regions(chosen, j, s, clean)
+
+    def _decide_by_scores(self, scores: dict[str, tuple[float, int]], doubt: dict[str, tuple[float, int]],
+                          ranked: list[str], open_ids: Sequence[str], serving: Sequence[str], verb: str,
+                          bare: str | None, text: str, workpiece_vec: np.ndarray | None
+                          ) -> tuple[str, list[str], bool, tuple[str, ...], str, float]:
+        """The decision when nothing was named: the leader by score, unless nothing fits
+        well, the top objects are a close call that no cue or workpiece settles, or a verb
+        that opens other objects' phrases brings doubt. Returns (chosen, ranked, ambiguous,
+        candidates, reason, confidence)."""
+        cfg = self.config
+        ambiguous, candidates, reason = False, (), ""
+        s = np.array([scores[o][0] for o in ranked])
+        tied = [o for o, v in zip(ranked, s) if s[0] - v < 1e-9]
+        vessels = [o for o in tied if o in self.lexicon.vessels]
+        if len(tied) > 1 and len(vessels) == 1 and _INSIDE.search(text):
+            # an exact tie (a shared use: "fry") has no leader; "what do I fry these in" is the vessel
+            ranked = [vessels[0], *(o for o in ranked if o != vessels[0])]
+        probs = np.exp((s - s.max()) / cfg.temperature)
+        probs /= probs.sum()
+        confidence = float(probs[0])
+        chosen = ranked[0]
+        if s[0] < cfg.min_score:
+            close = [o for o, v in zip(ranked, s) if v >= s[0] - 2 * cfg.margin]
+            ambiguous, candidates = True, tuple(close if len(close) > 1 else ranked)
+            reason = f"nothing on the table fits clearly (best {ranked[0]} at {s[0]:.2f})"
+        elif len(s) > 1 and s[0] - s[1] < cfg.margin and not (
+            cfg.cue_agreement and bare is None
+            and self._cues_agree(text, verb, [o for o, v in zip(ranked, s) if s[0] - v < cfg.margin])
+        ):
+            close = [o for o, v in zip(ranked, s) if s[0] - v < cfg.margin]
+            winner = None
+            if bare is None and verb and all(self._serves(o, verb) for o in close):
+                winner = self._workpiece_winner(workpiece_vec, close)
+            if winner is not None:
+                chosen = winner
+                confidence = float(probs[ranked.index(winner)])
+            else:
+                ambiguous, candidates = True, tuple(close)
+                reason = f"the request fits several objects: {', '.join(close)}"
+        elif doubt != scores:
+            d_ranked = sorted(open_ids, key=lambda o: -doubt[o][0])
+            d_top = doubt[d_ranked[0]][0]
+            lift = {o: doubt[o][0] - scores[o][0] for o in open_ids}
+            # only an object the phrase verb lifts more than the leader can bring doubt
+            # (a gap it leaves unchanged was already judged above)
+            close = [o for o in d_ranked if d_top - doubt[o][0] < cfg.margin and lift[o] > lift[chosen]]
+            if d_ranked[0] != chosen or close:
+                ambiguous = True
+                candidates = tuple(dict.fromkeys([chosen, *close]))
+                reason = (f"the request's verb ({verb}) fits {', '.join(o for o in candidates if o in serving)} "
+                          f"and the rest fits {chosen}: {', '.join(candidates)}")
+        return chosen, ranked, ambiguous, tuple(candidates), reason, confidence
+
     # ---------------------------------------------------------------- grounding
     def ground(self, utterance: str, scene: Sequence[str], *, default_hand: Side = "right") -> Intent:
         t0 = time.perf_counter()
@@ -338,14 +420,7 @@ class EmbeddedGrounder:
             clean = clean.with_correction_kept()  # corrected to a name, then went on talking
         hand: Side = clean.hand or default_hand  # type: ignore[assignment]
 
-        excluded = []
-        # a name said again after a correction ("the cup- sorry, the mug") is not ruled out
-        said = set() if re.search(r"\bother\b", clean.positive) else {  # "not the hairbrush, the other brush"
-            m.object for m in self.lexicon.mentions(clean.positive) if not m.located and not m.by_head}
-        for span in clean.negative:
-            for m in self.lexicon.mentions(span):
-                if not m.by_head and m.object in scene_ids and m.object not in excluded and m.object not in said:
-                    excluded.append(m.object)
+        excluded = self._ruled_out(clean, scene_ids)
         open_ids = [o for o in scene_ids if o not in excluded]
 
         every_mention = self.lexicon.mentions(clean.positive)
@@ -405,9 +480,9 @@ class EmbeddedGrounder:
             # one object named outright and others only by a shared head noun ("brush"):
             # let the rest of the request decide if it separates them clearly
             only_direct = [o for o in named if o in direct]
-            said = self._scores(res_sims, named)  # what is said besides the shared name
-            order = sorted(named, key=lambda o: -said[o][0])
-            gap = said[order[0]][0] - said[order[1]][0]
+            besides = self._scores(res_sims, named)  # what is said besides the shared name
+            order = sorted(named, key=lambda o: -besides[o][0])
+            gap = besides[order[0]][0] - besides[order[1]][0]
             if len(only_direct) == 1 and order[0] == only_direct[0] and gap >= cfg.margin:
                 chosen, confidence = order[0], cfg.named_confidence
             else:
@@ -441,58 +516,12 @@ class EmbeddedGrounder:
             chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
             reason = "the request names nothing specific"
         else:
-            s = np.array([scores[o][0] for o in ranked])
-            tied = [o for o, v in zip(ranked, s) if s[0] - v < 1e-9]
-            vessels = [o for o in tied if o in self.lexicon.vessels]
-            if len(tied) > 1 and len(vessels) == 1 and _INSIDE.search(core or content):
-                # an exact tie (a shared use: "fry") has no leader; "what do I fry these in" is the vessel
-                ranked = [vessels[0], *(o for o in ranked if o != vessels[0])]
-            probs = np.exp((s - s.max()) / cfg.temperature)
-            probs /= probs.sum()
-            confidence = float(probs[0])
-            chosen = ranked[0]
-            if s[0] < cfg.min_score:
-                close = [o for o, v in zip(ranked, s) if v >= s[0] - 2 * cfg.margin]
-                ambiguous, candidates = True, tuple(close if len(close) > 1 else ranked)
-                reason = f"nothing on the table fits clearly (best {ranked[0]} at {s[0]:.2f})"
-            elif len(s) > 1 and s[0] - s[1] < cfg.margin and not (
-                cfg.cue_agreement and bare is None and self._cues_agree(core or content, verb, [o for o, v in zip(ranked, s) if s[0] - v < cfg.margin])
-            ):
-                close = [o for o, v in zip(ranked, s) if s[0] - v < cfg.margin]
-                winner = None
-                if bare is None and verb and all(self._serves(o, verb) for o in close):
-                    winner = self._workpiece_winner(workpiece_vec, close)
-                if winner is not None:
-                    chosen = winner
-                    confidence = float(probs[ranked.index(winner)])
-                else:
-                    ambiguous, candidates = True, tuple(close)
-                    reason = f"the request fits several objects: {', '.join(close)}"
-            elif doubt != scores:
-                d_ranked = sorted(open_ids, key=lambda o: -doubt[o][0])
-                d_top = doubt[d_ranked[0]][0]
-                lift = {o: doubt[o][0] - scores[o][0] for o in open_ids}
-                # only an object the phrase verb lifts more than the leader can bring doubt
-                # (a gap it leaves unchanged was already judged above)
-                close = [o for o in d_ranked if d_top - doubt[o][0] < cfg.margin and lift[o] > lift[chosen]]
-                if d_ranked[0] != chosen or close:
-                    ambiguous = True
-                    candidates = tuple(dict.fromkeys([chosen, *close]))
-                    reason = (f"the request's verb ({verb}) fits {', '.join(o for o in candidates if o in serving)} "
-                              f"and the rest fits {chosen}: {', '.join(candidates)}")
+            chosen, ranked, ambiguous, candidates, reason, confidence = self._decide_by_scores(
+                scores, doubt, ranked, open_ids, serving, verb, bare, core or content, workpiece_vec)
 
         if chosen is not None:
-            if named and chosen in named:
-                s_use, j = self._use_scores(res_sims, chosen)
-                if s_use < cfg.named_region_min_score:
-                    j = self._use_by_verb(chosen, residual)
-                    s_use = 1.0 if j >= 0 else s_use
-                human, robot, use = self._regions(chosen, j, s_use, clean)
-            else:
-                s, j = scores[chosen]
-                if chosen in described and self.lexicon.only_described(content):
-                    j = -1  # a description of the thing says nothing about its use
-                human, robot, use = self._regions(chosen, j, s, clean)
+            human, robot, use = self._choice_regions(chosen, named, described, content, residual, res_sims,
+                                                     scores, clean)
             template = fill_template(self.lexicon.display(chosen), robot, human)
         else:
             human = robot = use = None
