@@ -1,24 +1,24 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: bottle
 name: Water bottle
-synonyms: [bottle, water bottle, drink bottle, plastic bottle, flask, sports bottle, drinks bottle, bottle of water, canteen, thermos, nalgene, hydro flask, camelbak, contigo, reusable bottle, squeeze bottle]
+synonyms: [bottle, water bottle, drink bottle, plastic bottle, flask, sports bottle, drinks bottle, bottle of water, canteen, thermos, nalgene, hydro flask, camelbak, contigo, reusable bottle, squeeze bottle, water flask, vacuum flask, thermos flask, insulated bottle, gym bottle, cycling bottle, bidon, sipper, sipper bottle, klean kanteen, hydration bottle]
 parts:
   - name: body
-    description: the wide part holding the liquid
+    description: the wide part holding the liquid, with its label
   - name: neck
-    description: the narrow top with the screw-on cap or lid
+    description: the narrow top with the screw-on cap or lid, spout, mouthpiece or flip top
 uses:
   - verb: drink
-    phrases: [drink from the bottle, take a swig from the bottle, have a sip from the bottle]
+    phrases: [drink from the bottle, take a swig from the bottle, have a sip from the bottle, drink straight from the bottle, have a swig]
     human_part: body
   - verb: pour
     phrases: [pour a glass, fill my glass]
     human_part: body
   - verb: open
-    phrases: [open the bottle, take the cap off, carry the bottle by the neck, unscrew the cap, twist the cap off, unscrew the lid]
+    phrases: [open the bottle, take the cap off, carry the bottle by the neck, unscrew the cap, twist the cap off, unscrew the lid, open the spout, flip the spout open, open the flip top]
     human_part: neck
   - verb: carry
-    phrases: [refill the bottle, take water on a hike, keep water with me, stay hydrated, fill up the bottle, go for a run, take it to the gym, fill it up to take with me, take it on a bushwalk]
+    phrases: [refill the bottle, take water on a hike, keep water with me, stay hydrated, fill up the bottle, go for a run, take it to the gym, fill it up to take with me, take it on a bushwalk, take water to work, pack some water in my bag, take it on the bike ride, refill it at the tap, take some water to school]
     human_part: body
 vessel: true
 mesh:

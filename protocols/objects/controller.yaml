@@ -1,21 +1,21 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: controller
 name: Game controller
-synonyms: [controller, game controller, gamepad, joypad, joystick, game pad, remote, video game controller, games controller, xbox controller, playstation controller, game console controller, ps5 controller, ps4 controller, dualshock, joy-con, joycon, xbox, playstation, ps5, xbox pad, pro controller]
+synonyms: [controller, game controller, gamepad, joypad, joystick, game pad, remote, video game controller, games controller, xbox controller, playstation controller, game console controller, ps5 controller, ps4 controller, dualshock, joy-con, joycon, xbox, playstation, ps5, xbox pad, pro controller, dualsense, switch controller, nintendo switch controller, ps3 controller, xbox one controller, gaming controller, ps4 pad, ps5 pad, playstation pad, controller pad]
 parts:
   - name: grips
     description: the two handles held by the palms
   - name: body
-    description: the centre with the buttons, thumbsticks, triggers and sticks
+    description: the centre with the buttons, thumbsticks, triggers and sticks, the d-pad, bumpers, joysticks, touchpad and charging port
 uses:
   - verb: play
-    phrases: [play a game, play video games, game, play with my friends, pause the game, play this level]
+    phrases: [play a game, play video games, game, play with my friends, pause the game, play this level, play on the console, finish this level, beat the boss, unpause the game, play online, have a go on the game, play fifa, play minecraft, play mario kart, play a racing game]
     human_part: grips
   - verb: control
-    phrases: [steer the car in the game, control the drone, move the character]
+    phrases: [steer the car in the game, control the drone, move the character, fly the plane in the game, aim in the game, drive the car in the game]
     human_part: grips
   - verb: pair
-    phrases: [pair the controller, sync the controller, connect it to the console, press the pairing button, charge the controller, replace the batteries]
+    phrases: [pair the controller, sync the controller, connect it to the console, press the pairing button, charge the controller, turn the controller on, connect it by bluetooth, plug the controller in to charge]
     human_part: body
 mesh:
   recipe:

@@ -1,21 +1,24 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: drill
 name: Cordless drill
-synonyms: [drill, power drill, cordless drill, electric drill, drill driver, drill gun, battery drill, power tool, dewalt, makita, bosch drill, black and decker, ryobi, milwaukee, hammer drill, impact driver, drill/driver, power driver]
+synonyms: [drill, power drill, cordless drill, electric drill, drill driver, drill gun, battery drill, power tool, dewalt, makita, bosch drill, black and decker, ryobi, milwaukee, hammer drill, impact driver, drill/driver, power driver, combi drill, drill machine, drilling machine, screw gun, driver drill, hilti, festool, metabo]
 parts:
   - name: handle
-    description: the pistol grip with the trigger and the battery at its foot
+    description: the pistol grip with the trigger, the reverse switch and the battery pack at its foot
   - name: head
-    description: the motor housing, chuck and bit
+    description: the motor housing, clutch ring, chuck and bit
 uses:
   - verb: drill
-    phrases: [drill a hole, drill into the wall, make a hole, drill through the wood, spin the drill bit, put a hole in it]
+    phrases: [drill a hole, drill into the wall, make a hole, drill through the wood, spin the drill bit, put a hole in it, drill a pilot hole, drill into the brick wall, drill into the tiles, drill into concrete, drill holes for the wall plugs, drill some holes]
     human_part: handle
   - verb: change
-    phrases: [change the bit, swap the drill bit, tighten the chuck, put a new bit in, fit a masonry bit]
+    phrases: [change the bit, swap the drill bit, tighten the chuck, put a new bit in, fit a masonry bit, take the bit out, loosen the chuck, fit a driver bit, change the drill bit]
     human_part: head
   - verb: bore
-    phrases: [bore a hole, bore through this board]
+    phrases: [bore a hole, bore through this board, bore a hole through the wall, bore out the hole]
+    human_part: handle
+  - verb: charge
+    phrases: [charge the drill battery, swap the battery pack, put a fresh battery on the drill]
     human_part: handle
 mesh:
   recipe:

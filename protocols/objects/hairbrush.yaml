@@ -1,18 +1,18 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: hairbrush
 name: Hairbrush
-synonyms: [hairbrush, hair brush, brush, paddle brush, detangling brush, tangle teezer, denman, mason pearson, bristle hairbrush]
+synonyms: [hairbrush, hair brush, brush, paddle brush, detangling brush, tangle teezer, denman, mason pearson, bristle hairbrush, round brush, radial brush, styling brush, vent brush, wet brush, boar bristle brush, cushion brush, paddle hairbrush]
 parts:
   - name: handle
     description: the grip
   - name: head
-    description: the paddle with bristles
+    description: the paddle with bristles or pins on a cushion, with vents
 uses:
   - verb: brush
-    phrases: [brush my hair, comb my hair, untangle my hair, do my hair, get the knots out of my hair, tidy my hair, my hair is a mess]
+    phrases: [brush my hair, comb my hair, untangle my hair, do my hair, get the knots out of my hair, tidy my hair, my hair is a mess, brush out the tangles, brush the knots out, sort my hair out, fix my hair, neaten my hair, tame my frizzy hair]
     human_part: handle
   - verb: style
-    phrases: [style my hair, blow dry my hair, smooth my hair]
+    phrases: [style my hair, blow dry my hair, smooth my hair, put my hair up, put my hair in a ponytail, give my hair some volume]
     human_part: handle
   - verb: clean
     phrases: [clean the hair out of the brush, pull the hair out of it]

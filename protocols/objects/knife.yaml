@@ -1,30 +1,30 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: knife
 name: Kitchen knife
-synonyms: [knife, kitchen knife, chef's knife, bread knife, cutting knife, cook's knife, paring knife, carving knife, vegetable knife, chopping knife, santoku, cleaver, steak knife, butter knife, utility kitchen knife]
+synonyms: [knife, kitchen knife, chef's knife, bread knife, cutting knife, cook's knife, paring knife, carving knife, vegetable knife, chopping knife, santoku, cleaver, steak knife, butter knife, utility kitchen knife, chef knife, chefs knife, serrated knife, boning knife, fillet knife, filleting knife, slicing knife, tomato knife, nakiri]
 parts:
   - name: handle
-    description: the grip behind the blade
+    description: the grip behind the blade, with its rivets
   - name: blade
-    description: the sharp steel blade, plain or serrated
+    description: the sharp steel blade, plain or serrated, with its edge, point and spine
 uses:
   - verb: cut
-    phrases: [cut bread, cut vegetables, cut the tomato, cut some cheese, cut the cake, cut the fruit, cut a steak, fillet the fish, make a sandwich, make a salad]
+    phrases: [cut bread, cut vegetables, cut the tomato, cut some cheese, cut the cake, cut the fruit, cut a steak, fillet the fish, make a sandwich, make a salad, cut the meat, cut up the chicken, cut a lemon, cut the sandwich in half, cut a slice of cake, halve the avocado, cut up the mango, prep the vegetables]
     human_part: handle
   - verb: spread
-    phrases: [spread butter, spread jam, butter my toast]
+    phrases: [spread butter, spread jam, butter my toast, spread the peanut butter, put butter on the bread, spread the mayo, butter the bread]
     human_part: handle
   - verb: peel
-    phrases: [peel a potato, peel the fruit, trim the fat]
+    phrases: [peel a potato, peel the fruit, trim the fat, peel an apple, peel the ginger, core the apple]
     human_part: handle
   - verb: chop
-    phrases: [chop onions, chop the carrots, dice the onion]
+    phrases: [chop onions, chop the carrots, dice the onion, chop the herbs, chop up the garlic, chop the veg, mince the garlic, julienne the carrots]
     human_part: handle
   - verb: slice
-    phrases: [slice an apple, slice the bread]
+    phrases: [slice an apple, slice the bread, slice the tomatoes, slice the cheese, slice the cucumber, slice a lime]
     human_part: handle
   - verb: carve
-    phrases: [carve the meat, carve the roast]
+    phrases: [carve the meat, carve the roast, carve the chicken, carve the turkey, carve the pumpkin]
     human_part: handle
 mesh:
   recipe:

@@ -1,27 +1,33 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: marker
 name: Marker pen
-synonyms: [marker, marker pen, felt pen, felt-tip pen, sharpie, highlighter, pen, magic marker, permanent marker, felt tip, whiteboard marker, texta, expo marker, stabilo, posca, crayola marker, dry-erase marker, dry erase marker, whiteboard pen, felt-tipped pen, felt tip pen, vivid]
+synonyms: [marker, marker pen, felt pen, felt-tip pen, sharpie, highlighter, pen, magic marker, permanent marker, felt tip, whiteboard marker, texta, expo marker, stabilo, posca, crayola marker, dry-erase marker, dry erase marker, whiteboard pen, felt-tipped pen, felt tip pen, vivid, sketch pen, dry wipe marker, dry wipe pen, board marker, paint marker, marking pen, highlighter pen, permanent pen, fibre tip pen, fiber tip pen, edding]
 parts:
   - name: barrel
-    description: the body of the pen
+    description: the body of the pen with the felt tip or nib
   - name: cap
-    description: the cap with its clip
+    description: the cap or lid with its pocket clip
 uses:
   - verb: write
-    phrases: [write a note, write on the whiteboard, take notes, jot something down, write my name on it, make a sign, write on the board]
+    phrases: [write a note, write on the whiteboard, take notes, jot something down, write my name on it, make a sign, write on the board, write a shopping list, write down a phone number, leave a note, write a list]
     human_part: barrel
   - verb: draw
-    phrases: [draw a picture, draw a line, sketch something, colour this in, doodle]
+    phrases: [draw a picture, draw a line, sketch something, colour this in, doodle, draw a diagram, draw on the whiteboard, colour in the picture, draw a map, trace the outline]
     human_part: barrel
   - verb: label
-    phrases: [label the box, mark this spot, highlight the text, mark which is which, label the jars]
+    phrases: [label the box, mark this spot, highlight the text, mark which is which, label the jars, label the folders, put my name on my lunchbox, label the freezer bags]
     human_part: barrel
   - verb: mark
-    phrases: [mark the spot, mark where to drill, mark the wood]
+    phrases: [mark the spot, mark where to drill, mark the wood, mark the measurement, mark a line on the wall]
     human_part: barrel
   - verb: sign
-    phrases: [sign this, sign the form]
+    phrases: [sign this, sign the form, sign my name, sign the card]
+    human_part: barrel
+  - verb: highlight
+    phrases: [highlight my notes, highlight the key points]
+    human_part: barrel
+  - verb: tick
+    phrases: [tick the boxes, tick things off the list, circle the date on the calendar]
     human_part: barrel
 mesh:
   recipe:

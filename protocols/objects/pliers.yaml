@@ -1,33 +1,33 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: pliers
 name: Pliers
-synonyms: [pliers, pair of pliers, pincers, needle-nose pliers, combination pliers, wire cutters, linesman pliers, side cutters, needle nose pliers, plier, knipex, vise grips, vice grips, mole grips, channellocks, locking pliers, pinchers, long nose pliers, combis, combi pliers, lineman's pliers, lineman's, linesman's pliers]
+synonyms: [pliers, pair of pliers, pincers, needle-nose pliers, combination pliers, wire cutters, linesman pliers, side cutters, needle nose pliers, plier, knipex, vise grips, vice grips, mole grips, channellocks, locking pliers, pinchers, long nose pliers, combis, combi pliers, lineman's pliers, lineman's, linesman's pliers, slip joint pliers, groove joint pliers, tongue and groove pliers, water pump pliers, bent nose pliers, snipe nose pliers, cutting pliers, diagonal cutters, electrician's pliers, wire pliers, channel lock pliers, channellock]
 parts:
   - name: handles
-    description: the two insulated grips
+    description: the two insulated grips and their spring
   - name: jaws
-    description: the gripping jaws and the pivot
+    description: the gripping jaws, the nose, the wire cutter and the pivot
 uses:
   - verb: grip
-    phrases: [grip the wire, hold the nut, grab this small part, pinch it, hold this nut, pull this pin out, hold it in place, grip a small nail]
+    phrases: [grip the wire, hold the nut, grab this small part, pinch it, hold this nut, pull this pin out, hold it in place, grip a small nail, grip the end of the wire, hold the pin steady, get hold of this tiny part]
     human_part: handles
   - verb: bend
-    phrases: [bend the wire, bend the wire into a hook]
+    phrases: [bend the wire, bend the wire into a hook, straighten the wire, make a loop in the wire, bend the prongs back]
     human_part: handles
   - verb: cut
-    phrases: [cut the wire, clip the wire]
+    phrases: [cut the wire, clip the wire, snip the wire, cut through the cable, trim the wire ends]
     human_part: handles
   - verb: pull
-    phrases: [pull the staple out, pull out a tack, remove the staple]
+    phrases: [pull the staple out, pull out a tack, remove the staple, take the staples out, pull the tacks out of the board]
     human_part: handles
   - verb: loosen
     phrases: [loosen a tight knot, loosen the clamp]
     human_part: handles
   - verb: strip
-    phrases: [strip the wire, crimp the wire]
+    phrases: [strip the wire, crimp the wire, strip the insulation, crimp the connector]
     human_part: handles
   - verb: twist
-    phrases: [twist the wires together, twist this wire tight]
+    phrases: [twist the wires together, twist this wire tight, twist the wire ends]
     human_part: handles
 mesh:
   recipe:

@@ -1,18 +1,24 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: scissors
 name: Scissors
-synonyms: [scissors, pair of scissors, shears, paper scissors, kitchen scissors, pair of shears]
+synonyms: [scissors, pair of scissors, shears, paper scissors, kitchen scissors, pair of shears, scissor, safety scissors, craft scissors, sewing scissors, fabric scissors, dressmaking scissors, hairdressing scissors, hair scissors, barber scissors, kitchen shears, fiskars, school scissors]
 parts:
   - name: handles
-    description: the two finger loops (finger holes)
+    description: the two finger loops (finger holes, thumb hole)
   - name: blades
-    description: the two sharp crossed blades and the pivot
+    description: the two sharp crossed blades, their points and the pivot
 uses:
   - verb: cut
-    phrases: [cut paper, cut a ribbon, cut this out, cut out a coupon, cut some fabric, give a haircut, cut my hair, cut the flowers, cut the wrapping paper, cut out shapes, cut the thread, cut pictures out of a magazine, make my fringe shorter]
+    phrases: [cut paper, cut a ribbon, cut this out, cut out a coupon, cut some fabric, give a haircut, cut my hair, cut the flowers, cut the wrapping paper, cut out shapes, cut the thread, cut pictures out of a magazine, make my fringe shorter, cut out the pattern, cut a piece of paper, cut the photo to size, give the kids a haircut, cut the paper in half]
     human_part: handles
   - verb: trim
-    phrases: [trim, trim the thread, trim the edges, snip the tag off, cut the label off my shirt]
+    phrases: [trim, trim the thread, trim the edges, snip the tag off, cut the label off my shirt, trim my beard, trim my moustache]
+    human_part: handles
+  - verb: wrap
+    phrases: [wrap a present, wrap the birthday gift]
+    human_part: handles
+  - verb: craft
+    phrases: [make a collage, make paper snowflakes]
     human_part: handles
 mesh:
   recipe:

@@ -1,24 +1,24 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: spatula
 name: Spatula
-synonyms: [spatula, kitchen spatula, turner, flipper, fish slice, pancake turner, egg flipper, fish turner, egg slice, slotted turner, egg lifter, burger flipper, slotted spatula]
+synonyms: [spatula, kitchen spatula, turner, flipper, fish slice, pancake turner, egg flipper, fish turner, egg slice, slotted turner, egg lifter, burger flipper, slotted spatula, egg turner, pancake flipper, fish spatula, cooking spatula, bbq spatula, barbecue spatula, hamburger turner, burger turner, griddle spatula]
 parts:
   - name: handle
     description: the long grip
   - name: blade
-    description: the flat, often slotted turner at the end
+    description: the flat, often slotted turner at the end, with its slots and edge
 uses:
   - verb: flip
-    phrases: [flip pancakes, flip the burger, flip the omelette, flip the egg, flip the fish, slide it under the eggs]
+    phrases: [flip pancakes, flip the burger, flip the omelette, flip the egg, flip the fish, slide it under the eggs, flip the patties, flip the tortilla, flip the toastie]
     human_part: handle
   - verb: stir
-    phrases: [stir the vegetables, move the food around]
+    phrases: [stir the vegetables, move the food around, stir the mince, break up the mince]
     human_part: handle
   - verb: scrape
-    phrases: [scrape the pan, lift the cookies off the tray, serve the lasagna]
+    phrases: [scrape the pan, lift the cookies off the tray, serve the lasagna, scrape off the burnt bits, scrape the griddle, dish out the lasagna]
     human_part: handle
   - verb: turn
-    phrases: [turn the eggs, turn the pancake over]
+    phrases: [turn the eggs, turn the pancake over, turn the sausages, turn the bacon]
     human_part: handle
 mesh:
   recipe:

@@ -1,15 +1,15 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: toothbrush
 name: Toothbrush
-synonyms: [toothbrush, tooth brush, brush for teeth, electric toothbrush, tooth-brush, oral-b, oral b, sonicare]
+synonyms: [toothbrush, tooth brush, brush for teeth, electric toothbrush, tooth-brush, oral-b, oral b, sonicare, teeth brush, manual toothbrush, sonic toothbrush, philips sonicare, electric tooth brush, travel toothbrush]
 parts:
   - name: handle
     description: the long grip
   - name: head
-    description: the bristle head
+    description: the bristle head with its tufts of bristles
 uses:
   - verb: brush
-    phrases: [brush my teeth, clean my teeth, brush teeth before bed, freshen my breath]
+    phrases: [brush my teeth, clean my teeth, brush teeth before bed, freshen my breath, do my teeth, brush the kids' teeth, brush my tongue, clean my dentures, brush my false teeth]
     human_part: handle
   - verb: clean
     phrases: [clean the grout, scrub the tiles, clean this small gap]

@@ -1,24 +1,24 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: wrench
 name: Wrench
-synonyms: [wrench, spanner, open-end wrench, adjustable wrench, adjustable spanner, monkey wrench, box wrench, combination wrench, ring spanner, crescent wrench, shifter, bahco, pipe wrench, socket wrench, open end spanner]
+synonyms: [wrench, spanner, open-end wrench, adjustable wrench, adjustable spanner, monkey wrench, box wrench, combination wrench, ring spanner, crescent wrench, shifter, bahco, pipe wrench, socket wrench, open end spanner, open-ended spanner, combination spanner, stillson, stillsons, plumber's wrench, crescent spanner, spanner wrench, shifting spanner]
 parts:
   - name: handle
     description: the flat shank
   - name: head
-    description: the jaw end that fits the nut, with the little wheel that opens an adjustable one
+    description: the jaw end or ring end that fits the nut, with the little wheel (thumbwheel, adjusting knob) that opens an adjustable one
 uses:
   - verb: tighten
-    phrases: [tighten the bolt, tighten this nut, tighten the pipe]
+    phrases: [tighten the bolt, tighten this nut, tighten the pipe, do up the nut, do up this bolt, tighten the nuts]
     human_part: handle
   - verb: loosen
-    phrases: [loosen the nut, loosen the bolt, undo this bolt]
+    phrases: [loosen the nut, loosen the bolt, undo this bolt, undo the nut, take the nut off, loosen the wheel nuts]
     human_part: handle
   - verb: fix
-    phrases: [repair the faucet, fix the sink, take apart the bike, adjust the bike seat, fix a flat tyre, fix the leaking pipe, fix the tap]
+    phrases: [repair the faucet, fix the sink, take apart the bike, adjust the bike seat, fix a flat tyre, fix the leaking pipe, fix the tap, fix the plumbing, work on the car, fix the dripping tap, adjust the handlebars, adjust the saddle]
     human_part: handle
   - verb: turn
-    phrases: [turn the nut, turn a hex nut, fit it over the nut]
+    phrases: [turn the nut, turn a hex nut, fit it over the nut, turn the bolt, fit it over the bolt]
     human_part: handle
 mesh:
   recipe:
