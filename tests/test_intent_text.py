@@ -20,6 +20,9 @@ from pipeline.intent.text import clean_request, normalise
         ("the hammer, no wait, the wrench", "the wrench", ("the hammer",)),
         ("I don't want the mug, give me the bottle", "give me the bottle", ("the mug",)),
         ("not the hammer or the pliers, the other one", "the other one", ("the hammer or the pliers",)),
+        ("the drink thing that isn't the bottle", "the drink thing", ("the bottle",)),
+        ("leave the drill, I'll have one of the others", "i'll have one of the others", ("the drill",)),
+        ("I want to leave the room", "i want to leave the room", ()),
         ("I don't want to use the drill, I'll turn it by hand", "i'll turn it by hand", ("to use the drill",)),
     ],
 )

@@ -20,6 +20,7 @@ CORRECTION_MARKERS = ("no wait", "sorry i mean", "i mean", "sorry", "actually", 
 NEGATION_CUES = (
     "not", "don't want", "do not want", "don't need", "do not need", "don't give me", "no",
     "instead of", "rather than", "other than", "anything but", "except", "never mind", "without",
+    "isn't", "is not", "that isn't", "leave", "forget", "neither",
 )
 #: Words that close a negated span and start a new positive one.
 NEGATION_END = frozenset({"but", "just", "only", "give", "pass", "hand", "i", "i'd", "i'll", "can", "could", "please"})
@@ -148,6 +149,8 @@ def _split_negation(text: str) -> tuple[str, list[str]]:
         if cue == ["no"] and (i + 1 < len(tokens) and tokens[i + 1] in {",", "not", "don't", "no"}):
             i += 2 if tokens[i + 1] == "," else 1
             continue
+        if cue in (["leave"], ["forget"]) and i > 0 and tokens[i - 1] != ",":
+            cue = None  # "leave the drill, ..." rules out; "I want to leave the room" does not
         if cue is None:
             positive.append(tokens[i])
             i += 1
