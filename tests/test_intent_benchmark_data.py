@@ -1,0 +1,41 @@
+"""The labelled request set behind the intent figures is well-formed against the catalogue."""
+import json
+from collections import Counter
+from pathlib import Path
+
+import pytest
+
+from pipeline.objects import load_catalogue
+
+REQUESTS = Path(__file__).resolve().parents[1] / "benchmarks" / "intent_requests.jsonl"
+KINDS = {"name", "synonym", "use", "indirect", "ambiguous"}
+
+
+@pytest.fixture(scope="module")
+def rows():
+    return [json.loads(line) for line in REQUESTS.read_text().splitlines() if line.strip()]
+
+
+def test_ids_are_unique_and_every_row_is_labelled_against_the_catalogue(rows):
+    cat = load_catalogue(check_meshes=False)
+    assert len({r["id"] for r in rows}) == len(rows)
+    for r in rows:
+        where = f"{REQUESTS.name} id {r['id']}"
+        assert r["kind"] in KINDS, where
+        assert len(r["scene"]) == 3 and len(set(r["scene"])) == 3, where
+        assert all(o in cat for o in r["scene"]), where
+        assert r.get("hand") in (None, "left", "right"), where
+        if r["ambiguous"]:
+            assert r["object"] is None and r["human_region"] is None, where
+            cands = r.get("candidates", [])
+            assert set(cands) <= set(r["scene"]) and len(cands) != 1, where
+        else:
+            assert r["object"] in r["scene"], where
+            assert r["human_region"] in cat[r["object"]].parts, where
+
+
+def test_the_blind_sets_are_the_size_the_figures_are_reported_on(rows):
+    per = Counter((r.get("split") or "main", r["ambiguous"]) for r in rows)
+    for split, (unambiguous, ambiguous) in {"heldout7": (120, 40), "heldout8": (120, 40), "heldout9": (150, 50),
+                                            "heldout14": (150, 50)}.items():
+        assert (per[(split, False)], per[(split, True)]) == (unambiguous, ambiguous), split
