@@ -490,3 +490,15 @@ def test_a_vessel_breaks_an_exact_tie_of_a_shared_use(grounder):
     assert (it.object, it.ambiguous) == ("pan", False)
     it = grounder.ground("I want to take this apart", ["bottle", "screwdriver", "pliers"])
     assert it.ambiguous and set(it.candidates) == {"screwdriver", "pliers"}
+
+
+def test_a_thing_outside_the_catalogue_asked_for_in_a_longer_sentence(grounder):
+    it = grounder.ground("where's the TV remote, can I have it", ["bottle", "controller", "flashlight"])
+    assert it.object is None and "tv remote" in it.reason
+    it = grounder.ground("I need to change the drill bit", ["drill", "screwdriver", "wrench"])  # a use of the drill
+    assert (it.object, it.human_region) == ("drill", "head")
+
+
+def test_the_other_one_after_ruling_out_all_but_one(grounder):
+    it = grounder.ground("not the hammer or the pliers, the other one", ["pliers", "hammer", "flashlight"])
+    assert (it.object, it.ambiguous, set(it.excluded)) == ("flashlight", False, {"hammer", "pliers"})

@@ -499,7 +499,7 @@ class EmbeddedGrounder:
         elif absent:
             chosen, ambiguous, candidates = None, True, ()
             reason = f"not on the table: {', '.join(absent)}"
-        elif (other := self.lexicon.other_thing(content)) is not None:
+        elif (other := self.lexicon.other_thing(content) or self.lexicon.shadowing_thing(content)) is not None:
             chosen, ambiguous, candidates = None, True, ()
             reason = f"not on the table: {other} (not a catalogue object)"
         elif not content:
@@ -513,8 +513,11 @@ class EmbeddedGrounder:
             candidates = tuple(o for o in ranked if o in serving)
             reason = f"the request names only an activity ({bare}) that several objects serve: {', '.join(candidates)}"
         elif generic is not None and generic >= scores[ranked[0]][0]:
-            chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
-            reason = "the request names nothing specific"
+            if excluded and len(open_ids) == 1:  # "not the hammer or the pliers, the other one"
+                chosen, confidence = open_ids[0], 0.9
+            else:
+                chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
+                reason = "the request names nothing specific"
         else:
             chosen, ranked, ambiguous, candidates, reason, confidence = self._decide_by_scores(
                 scores, doubt, ranked, open_ids, serving, verb, bare, core or content, workpiece_vec)

@@ -74,6 +74,11 @@ RELATIVE_WORDS = frozenset(
     "long short big small large little tiny thin thick wide narrow flat round heavy light tall "
     "pointy shiny metal plastic wooden red blue green black white yellow silver grey gray".split()
 )
+#: What comes before a thing that is asked for: "where's the", "can i have a" (carriers removed).
+_ASKED_FOR = re.compile(
+    r"^(?:(?:where's|where is|have you got|do you have|is there|got)\s+)?"
+    r"(?:(?:the|a|an|my|your|that|this|some)\s+(?:\w+\s+){0,2})?$"
+)
 #: "the sharp one", "the battery one that spins": words of the parts before "one"/"thing".
 _DESCRIBED_BY_WORD = re.compile(r"^(?:the|a|an|that|this)\s+((?:\w+\s+){1,2})(?:one|thing)s?\b(.*)$")
 _DESCRIBING_HEAD = frozenset("thing object tool item hold grab take need want give pass hand whichever which".split())
@@ -279,6 +284,19 @@ class Lexicon:
             return False
         head = text[: m.start()].split()
         return all(w in STOP_WORDS or w in _DESCRIBING_HEAD for w in head)
+
+    def shadowing_thing(self, text: str) -> str | None:
+        """A thing outside the catalogue whose longer name holds a catalogue name ("the TV
+        remote", "a bottle opener"): said anywhere in the request, it is what is asked for."""
+        if self._other_any is None:
+            return None
+        for o in self._other_any.finditer(text):
+            if not _ASKED_FOR.match(text[: o.start()]):
+                continue  # "change the drill bit" is a use of the drill, not a request for a bit
+            for m in self._name_re.finditer(text):
+                if o.start() <= m.start() and m.end() <= o.end() and (o.end() - o.start()) > (m.end() - m.start()):
+                    return o.group(0)
+        return None
 
     def other_thing(self, content: str) -> str | None:
         """The thing a bare noun phrase names when it is not a catalogue object ("a pencil",

@@ -6,7 +6,7 @@ parts:
   - name: handle
     description: the pistol grip with the trigger, the reverse switch and the battery pack at its foot
   - name: head
-    description: the motor housing, clutch ring, chuck and bit
+    description: the noisy, whirring motor housing, chuck and bit
 uses:
   - verb: drill
     phrases: [drill a hole, drill into the wall, make a hole, drill through the wood, spin the drill bit, put a hole in it, drill a pilot hole, drill into the brick wall, drill into the tiles, drill into concrete, drill holes for the wall plugs, drill some holes]
