@@ -5,7 +5,7 @@ hand, where the request names one) that are not flagged; share of ambiguous requ
 flagged (ambiguous, or no object); ms per request warm; model load time separately.
 The decision thresholds were chosen on the odd-numbered requests, so the even half is
 reported on its own as held-out figures. Rows with a `"split"` field (`heldout2` ...
-`heldout14`) are further held-out sets, each written and committed before the version it
+`heldout16`) are further held-out sets, each written and committed before the version it
 was meant to measure was run on it; from `heldout7` on they were written blind (from the
 labelling rule and the objects' parts only, without the catalogue's words). They are
 reported on their own and are not part of the main set's figures. Tuning runs leave the
