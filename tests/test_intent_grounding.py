@@ -8,6 +8,7 @@ import pytest
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
 from pipeline.intent.embedding import MiniLMEmbedder, PhraseBankCache  # noqa: E402
+from pipeline.intent.descriptions import described_objects, description_rest, unverifiable_description  # noqa: E402
 from pipeline.intent.grounding import EmbeddedGrounder, SceneError  # noqa: E402
 from pipeline.jsonable import to_jsonable  # noqa: E402
 
@@ -358,9 +359,9 @@ def test_a_name_that_only_says_where_is_not_the_request(grounder):
 
 def test_a_description_by_parts_keeps_the_objects_that_have_them(grounder):
     lex = grounder.lexicon
-    assert lex.described("the one with the cap", ["marker", "scissors", "hammer"]) == ["marker"]
-    assert lex.described("the thing with jaws that snips wire", ["pliers", "scissors", "wrench"]) == ["pliers", "wrench"]
-    assert lex.described("could do with a drink", ["mug", "bottle"]) == []  # not a description of a thing
+    assert described_objects("the one with the cap", ["marker", "scissors", "hammer"], lex.part_words) == ["marker"]
+    assert described_objects("the thing with jaws that snips wire", ["pliers", "scissors", "wrench"], lex.part_words) == ["pliers", "wrench"]
+    assert described_objects("could do with a drink", ["mug", "bottle"], lex.part_words) == []  # not a description of a thing
     it = grounder.ground("the one with the cap", ["marker", "scissors", "hammer"])
     assert (it.object, it.ambiguous) == ("marker", False)
     it = grounder.ground("the one with bristles", ["hairbrush", "toothbrush", "mug"])  # both have bristles
@@ -399,8 +400,8 @@ def test_what_follows_a_generic_head_is_the_evidence(grounder):
 
 def test_descriptions_by_words_of_the_parts(grounder):
     lex = grounder.lexicon
-    assert lex.described("the battery one that spins", ["flashlight", "screwdriver", "drill"]) == ["flashlight", "drill"]
-    assert lex.described("the long one", ["spatula", "knife", "mug"]) == []  # relative words pick nothing
+    assert described_objects("the battery one that spins", ["flashlight", "screwdriver", "drill"], lex.part_words) == ["flashlight", "drill"]
+    assert described_objects("the long one", ["spatula", "knife", "mug"], lex.part_words) == []  # relative words pick nothing
     it = grounder.ground("the battery one that spins", ["flashlight", "screwdriver", "drill"])
     assert (it.object, it.ambiguous) == ("drill", False)
     it = grounder.ground("the sharp one from the kitchen drawer", ["knife", "spatula", "pan"])
@@ -440,8 +441,8 @@ def test_a_description_is_decided_by_most_of_its_part_words(grounder):
 def test_size_colour_or_material_alone_asks(grounder):
     it = grounder.ground("the plastic one", ["hairbrush", "controller", "bottle"])
     assert it.ambiguous and "catalogue can check" in it.reason
-    assert grounder.lexicon.unverifiable_description("the big red one")
-    assert not grounder.lexicon.unverifiable_description("the one with the cap")
+    assert unverifiable_description("the big red one")
+    assert not unverifiable_description("the one with the cap")
 
 
 def test_more_ways_to_say_a_part_or_a_place(grounder):
@@ -466,8 +467,8 @@ def test_informal_carriers_and_bare_activities_with_a_beneficiary(grounder):
 
 def test_what_a_described_thing_does_decides_among_the_described(grounder):
     lex = grounder.lexicon
-    assert lex.description_rest("the thing with jaws that snips wire") == "snips wire"
-    assert lex.description_rest("the one with the cap") == ""
+    assert description_rest("the thing with jaws that snips wire") == "snips wire"
+    assert description_rest("the one with the cap") == ""
     it = grounder.ground("The one with the wide flat blade for flipping.", ["spatula", "pan", "knife"])
     assert (it.object, it.ambiguous) == ("spatula", False)
     it = grounder.ground("The one with the trigger.", ["drill", "controller", "hammer"])  # both have triggers

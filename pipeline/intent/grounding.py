@@ -20,6 +20,7 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
+from pipeline.intent.descriptions import described_objects, description_rest, only_described, unverifiable_description
 from pipeline.intent.embedding import Embedder, MiniLMEmbedder, PhraseBankCache, default_cache_dir
 from pipeline.intent.lexicon import Lexicon, content_stems, lexicon_for, verb_stem
 from pipeline.intent.records import Alternative, Intent, Side, Transcript, fill_template
@@ -353,7 +354,7 @@ class EmbeddedGrounder:
                 s_use = 1.0 if j >= 0 else s_use
             return self._regions(chosen, j, s_use, clean)
         s, j = scores[chosen]
-        if chosen in described and self.lexicon.only_described(content):
+        if chosen in described and only_described(content):
             j = -1  # a description of the thing says nothing about its use
         return self._regions(chosen, j, s, clean)
 
@@ -432,11 +433,11 @@ class EmbeddedGrounder:
         content = request_content(_remove_places(clean.positive, every_mention))
         described: list[str] = []
         if not named and not absent:
-            described = self.lexicon.described(content, open_ids)
+            described = described_objects(content, open_ids, self.lexicon.part_words)
             if described:  # only the objects with the parts described stay in question
                 open_ids = described
         core = strip_generic_head(content)
-        if len(described) > 1 and (rest := self.lexicon.description_rest(content)):
+        if len(described) > 1 and (rest := description_rest(content)):
             core = rest  # "the thing with jaws that snips wire": what it does decides among them
         residual = _remove_names(self.lexicon, content, named) if named else ""
         core_words = core.split()
@@ -490,10 +491,10 @@ class EmbeddedGrounder:
                 reason = f"several objects on the table fit the name: {', '.join(order)}"
         elif len(described) == 1:
             chosen, confidence = described[0], cfg.named_confidence
-        elif self.lexicon.unverifiable_description(content):
+        elif unverifiable_description(content):
             chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
             reason = "the description (size, colour or material) is not one the catalogue can check"
-        elif described and self.lexicon.only_described(content):
+        elif described and only_described(content):
             chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
             reason = f"the description fits several objects: {', '.join(ranked)}"
         elif absent:
