@@ -25,6 +25,9 @@ def test_ids_are_unique_and_every_row_is_labelled_against_the_catalogue(rows):
         assert len(r["scene"]) == 3 and len(set(r["scene"])) == 3, where
         assert all(o in cat for o in r["scene"]), where
         assert r.get("hand") in (None, "left", "right"), where
+        # a hand label only where the participant says it (heldout16 had seven slips)
+        if r.get("hand") is not None:
+            assert r["hand"] in r["utterance"].lower(), where
         if r["ambiguous"]:
             assert r["object"] is None and r["human_region"] is None, where
             cands = r.get("candidates", [])
