@@ -503,3 +503,44 @@ def test_a_thing_outside_the_catalogue_asked_for_in_a_longer_sentence(grounder):
 def test_the_other_one_after_ruling_out_all_but_one(grounder):
     it = grounder.ground("not the hammer or the pliers, the other one", ["pliers", "hammer", "flashlight"])
     assert (it.object, it.ambiguous, set(it.excluded)) == ("flashlight", False, {"hammer", "pliers"})
+
+
+def test_a_negated_description_rules_out_what_it_describes(grounder):
+    it = grounder.ground("the one that isn't sharp", ["mug", "knife", "scissors"])
+    assert it.object == "mug" and not it.ambiguous and set(it.excluded) == {"knife", "scissors"}
+    it = grounder.ground("the one you pound with, not the one you grip with", ["pliers", "hammer", "bottle"])
+    assert (it.object, it.ambiguous) == ("hammer", False) and it.excluded == ("pliers",)
+    # saying what is missing is not a description of a thing on the table
+    it = grounder.ground("I'm heading up into the loft and there's no bulb up there", ["hammer", "bottle", "flashlight"])
+    assert it.object == "flashlight" and it.excluded == ()
+
+
+def test_an_activity_said_as_a_description_is_the_activity(grounder):
+    it = grounder.ground("the cutting one", ["scissors", "knife", "marker"])
+    assert it.ambiguous and set(it.candidates) == {"scissors", "knife"}
+    it = grounder.ground("the writing one", ["marker", "flashlight", "mug"])
+    assert (it.object, it.ambiguous) == ("marker", False)
+
+
+def test_the_first_of_two_actions_sets_the_part_held(grounder):
+    # the cap comes off first: the bottle is taken by the neck (catalogue: open -> neck)
+    it = grounder.ground("I want to twist the lid off and fill it up at the tap", ["bottle", "pan", "mug"])
+    assert (it.object, it.human_region) == ("bottle", "neck")
+    it = grounder.ground("I want to fill it up at the tap and then take it to the gym", ["bottle", "pan", "knife"])
+    assert (it.object, it.human_region) == ("bottle", "body")
+
+
+def test_with_no_clear_fit_the_one_vessel_is_what_things_go_in(grounder):
+    it = grounder.ground("not the spatula, the thing the eggs actually go in", ["pan", "spatula", "toothbrush"])
+    assert (it.object, it.ambiguous) == ("pan", False)
+
+
+def test_a_shared_use_that_fits_clearly_best_is_not_settled_by_another_word(grounder):
+    # "cable" occurs in the pliers' own phrases, but the request is the shared cable-tie use
+    it = grounder.ground("I need to get this zip tie off the cable", ["pliers", "scissors", "knife"])
+    assert it.ambiguous and set(it.candidates) == {"pliers", "scissors", "knife"}
+
+
+def test_an_adjective_alone_is_a_description_the_catalogue_cannot_check(grounder):
+    it = grounder.ground("I need something heavy", ["wrench", "marker", "hammer"])
+    assert it.ambiguous and "not one the catalogue can check" in it.reason

@@ -130,3 +130,8 @@ def test_phrase_bank_grammar_accepts_requests_and_rejects_fragments():
 def test_unpunctuated_transcripts(heard, positive, negative):
     r = clean_request(heard)
     assert (r.positive, r.negative) == (positive, negative)
+
+
+def test_a_negated_description_keeps_its_own_noun_phrase():
+    c = clean_request("not the one with the cap, the other one")
+    assert c.positive == "the other one" and c.negative == ("the one with the cap",)

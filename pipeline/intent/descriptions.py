@@ -13,9 +13,9 @@ from typing import Mapping, Sequence
 from pipeline.intent.lexicon import STOP_WORDS, noun_stems
 
 #: A description of the thing by its parts: "the one with the cap", "you hold by the handle".
-_DESCRIBING = re.compile(r"\b(?:with|by|has|having)\s+(.+)$")
+_DESCRIBING = re.compile(r"\b(?:with|by|has|having|has got|got|runs on|takes)\s+(.+)$")
 #: The requests that describe rather than name or use: "the one ...", "the thing ...", "something ...".
-_DESCRIBED_THING = re.compile(
+DESCRIBED_THING = re.compile(
     r"^(?:(?:the|a|an|that|this|whichever|which)\s+)?(?:\w+\s+){0,2}(?:one|thing|tool|object|item|gadget)s?\b|^something\b"
 )
 #: Size and shape words are relative (every handle is "long" next to a mug's): they describe
@@ -39,7 +39,7 @@ def described_objects(text: str, objects: Sequence[str], part_words: Mapping[str
     no description or no object fits it."""
     m = _DESCRIBING.search(text)
     a = _DESCRIBED_BY_WORD.match(text)
-    if m and _DESCRIBED_THING.match(text):
+    if m and DESCRIBED_THING.match(text):
         phrase = _DESCRIPTION_END.split(m.group(1), maxsplit=1)[0]
     elif a:
         phrase = a.group(1)
@@ -61,7 +61,7 @@ def description_rest(text: str) -> str:
     """What a description by parts says besides the parts ("snips wire" in "the thing
     with jaws that snips wire"), '' when nothing."""
     m = _DESCRIBING.search(text)
-    if m and _DESCRIBED_THING.match(text):
+    if m and DESCRIBED_THING.match(text):
         parts = _DESCRIPTION_END.split(m.group(1), maxsplit=1)
         return parts[1].strip() if len(parts) > 1 else ""
     a = _DESCRIBED_BY_WORD.match(text)
@@ -70,11 +70,15 @@ def description_rest(text: str) -> str:
     return ""
 
 
+#: "something heavy", "anything small": a thing described by nothing but an adjective.
+_SOMETHING_LIKE = re.compile(r"^(?:something|anything)\s+((?:\w+\s*){1,2})$")
+
+
 def unverifiable_description(text: str) -> bool:
     """Whether the request only describes the thing by size, shape, colour or material
-    ("the plastic one", "the big one"), which the catalogue does not record."""
-    a = _DESCRIBED_BY_WORD.match(text)
-    if not a or a.group(2).strip():
+    ("the plastic one", "the big one", "something heavy"), which the catalogue does not record."""
+    a = _DESCRIBED_BY_WORD.match(text) or _SOMETHING_LIKE.match(text)
+    if not a or (a.re is _DESCRIBED_BY_WORD and a.group(2).strip()):
         return False
     words = set(a.group(1).split())
     return bool(words) and words <= RELATIVE_WORDS
@@ -91,3 +95,30 @@ def only_described(text: str) -> bool:
         return False
     head = text[: m.start()].split()
     return all(w in STOP_WORDS or w in _DESCRIBING_HEAD for w in head)
+
+
+def parts_described(text: str, objects: Sequence[str], part_words: Mapping[str, frozenset[str]]) -> list[str]:
+    """Objects whose parts hold the most of a short description's words, at least half
+    of them ("sharp" in "the one that isn't sharp": the knife's and the scissors' blades);
+    [] when none. For a negated span, where no "the one with" frames the description."""
+    words = noun_stems(text) - {"one", "thing"} - RELATIVE_WORDS
+    if not words:
+        return []
+    hits = {o: len(words & part_words[o]) for o in objects}
+    best = max(hits.values(), default=0)
+    if best == 0 or 2 * best < len(words):
+        return []
+    return [o for o in objects if hits[o] == best]
+
+
+#: "the cutting one", "the one for drilling": an activity said as a description.
+_ACTIVITY_DESCRIPTION = re.compile(
+    r"^(?:the|a|an|that|this)\s+(?:(\w+ing)\s+(?:one|thing|tool)s?|(?:one|thing|tool)s?\s+for\s+(\w+ing))$"
+)
+
+
+def described_activity(text: str) -> str | None:
+    """The activity of a description that is only one ("the cutting one" -> "cutting"),
+    else None: it is grounded as the bare activity, so two objects that serve it both fit."""
+    m = _ACTIVITY_DESCRIPTION.match(text)
+    return (m.group(1) or m.group(2)) if m else None

@@ -20,7 +20,15 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
-from pipeline.intent.descriptions import described_objects, description_rest, only_described, unverifiable_description
+from pipeline.intent.descriptions import (
+    described_activity,
+    DESCRIBED_THING,
+    described_objects,
+    description_rest,
+    only_described,
+    parts_described,
+    unverifiable_description,
+)
 from pipeline.intent.embedding import Embedder, MiniLMEmbedder, PhraseBankCache, default_cache_dir
 from pipeline.intent.lexicon import Lexicon, content_stems, lexicon_for, verb_stem
 from pipeline.intent.records import Alternative, Intent, Side, Transcript, fill_template
@@ -202,6 +210,12 @@ class EmbeddedGrounder:
         self._generic: np.ndarray | None = None
         self._index = {o: np.flatnonzero(self._objects == o) for o in self.lexicon.catalogue.ids}
         self._use_index = {o: np.flatnonzero((self._objects == o) & ~self._is_name) for o in self.lexicon.catalogue.ids}
+        owners: dict[str, set[str]] = {}
+        for p in phrases:
+            owners.setdefault(p.text, set()).add(p.object)
+        # an object's own phrases: not written for several objects (shared uses)
+        self._own_index = {o: np.array([j for j in idx if len(owners[phrases[j].text]) == 1], dtype=int)
+                           for o, idx in self._index.items()}
 
     def warm_up(self) -> float:
         """Load the model and embed the phrase bank now; returns the seconds it took."""
@@ -309,19 +323,22 @@ class EmbeddedGrounder:
         parts = {self.lexicon.phrases[j].human_part for j in hits}
         return hits[0] if len(parts) == 1 else -1
 
-    def _cues_agree(self, text: str, verb: str, close: Sequence[str]) -> bool:
+    def _cues_agree(self, text: str, verb: str, close: Sequence[str], tie: bool = False) -> bool:
         """Whether the lexical cues of a close call all point at its leader `close[0]`.
 
         Cues: the opening verb, if some close object serves it, and each content word that
         occurs in some close object's names or phrases. A cue that every close object
         shares says nothing; every other cue must be the leader's alone (one owned by or
-        shared with another close object keeps the doubt), and there must be one.
+        shared with another close object keeps the doubt), and there must be one. An exact
+        `tie` is a use the catalogue says the close objects share ("cut the zip tie"): a
+        word of one object's other phrases ("cable") does not separate them; only asking
+        for a vessel does ("what do I fry these in").
         """
         leader = close[0]
         pointers: list[set[str]] = []
-        if verb:
+        if verb and not tie:
             pointers.append({o for o in close if self.lexicon.serves(o, verb)})
-        for w in content_stems(text):
+        for w in (set() if tie else content_stems(text)):
             pointers.append({o for o in close if w in self.lexicon.cue_words[o]})
         if _INSIDE.search(text):  # "what you cook an omelette in": a vessel
             pointers.append({o for o in close if o in self.lexicon.vessels})
@@ -336,10 +353,35 @@ class EmbeddedGrounder:
             m.object for m in self.lexicon.mentions(clean.positive) if not m.located and not m.by_head}
         excluded: list[str] = []
         for span in clean.negative:
-            for m in self.lexicon.mentions(span):
+            mentions = self.lexicon.mentions(span)
+            for m in mentions:
                 if not m.by_head and m.object in scene_ids and m.object not in excluded and m.object not in said:
                     excluded.append(m.object)
+            if not mentions and span not in clean.corrected and _negated_description(span, clean.text):
+                # "the one that isn't sharp", "not the one you grip with": a description ruled out
+                left = [o for o in scene_ids if o not in excluded]
+                out = [o for o in self._described_away(span, left) if o not in said]
+                if len(out) < len(left):
+                    excluded.extend(out)
         return excluded
+
+    def _described_away(self, span: str, objects: Sequence[str]) -> list[str]:
+        """The objects a negated description fits: by their parts' words, else the one
+        object whose use phrases fit it clearly best; [] when it fits none clearly."""
+        if not objects:
+            return []
+        by_parts = parts_described(span, objects, self.lexicon.part_words)
+        if by_parts:
+            return by_parts
+        core = strip_generic_head(request_content(span))
+        if not core or not set(core.split()) - DEICTIC_WORDS:
+            return []
+        (sims,), _, _ = self._sims([core])
+        scores = sorted(((v[0], o) for o, v in self._scores(sims, objects).items()), reverse=True)
+        top, second = scores[0][0], (scores[1][0] if len(scores) > 1 else 0.0)
+        if top >= self.config.min_score and top - second >= self.config.margin:
+            return [scores[0][1]]
+        return []
 
     def _choice_regions(self, chosen: str, named: Sequence[str], described: Sequence[str], content: str,
                         residual: str, res_sims: np.ndarray | None, scores: dict[str, tuple[float, int]],
@@ -352,16 +394,32 @@ class EmbeddedGrounder:
             if s_use < self.config.named_region_min_score:
                 j = self._use_by_verb(chosen, residual)
                 s_use = 1.0 if j >= 0 else s_use
-            return self._regions(chosen, j, s_use, clean)
+            first = self._first_use(chosen, residual, clean)
+            return first or self._regions(chosen, j, s_use, clean)
         s, j = scores[chosen]
         if chosen in described and only_described(content):
             j = -1  # a description of the thing says nothing about its use
-        return self._regions(chosen, j, s, clean)
+        return self._first_use(chosen, content, clean) or self._regions(chosen, j, s, clean)
+
+    def _first_use(self, chosen: str, text: str, clean: CleanRequest) -> tuple[str, str, str | None] | None:
+        """The regions of the first of several actions ("twist the cap off and fill it up":
+        the cap comes off first, so the bottle is taken by the neck), when the object's
+        uses are held by different parts and the first action fits one of them; else None."""
+        if len({u.human_part for u in self.lexicon.spec(chosen).uses}) < 2:
+            return None
+        clauses = _NEXT_ACTION.split(text, maxsplit=1)
+        if len(clauses) < 2 or len(clauses[0].split()) < 2:
+            return None
+        (sims,), _, _ = self._sims([clauses[0]])
+        score, j = self._use_scores(sims, chosen)
+        if score < self.config.named_region_min_score:
+            return None
+        return self._regions(chosen, j, score, clean)
 
     def _decide_by_scores(self, scores: dict[str, tuple[float, int]], doubt: dict[str, tuple[float, int]],
                           ranked: list[str], open_ids: Sequence[str], serving: Sequence[str], verb: str,
-                          bare: str | None, text: str, workpiece_vec: np.ndarray | None
-                          ) -> tuple[str, list[str], bool, tuple[str, ...], str, float]:
+                          bare: str | None, text: str, workpiece_vec: np.ndarray | None,
+                          sims: np.ndarray | None = None) -> tuple[str, list[str], bool, tuple[str, ...], str, float]:
         """The decision when nothing was named: the leader by score, unless nothing fits
         well, the top objects are a close call that no cue or workpiece settles, or a verb
         that opens other objects' phrases brings doubt. Returns (chosen, ranked, ambiguous,
@@ -378,13 +436,24 @@ class EmbeddedGrounder:
         probs /= probs.sum()
         confidence = float(probs[0])
         chosen = ranked[0]
+        unclear = s[0] < cfg.min_score or (len(s) > 1 and s[0] - s[1] < cfg.margin)
+        open_vessels = [o for o in ranked if o in self.lexicon.vessels]
+        # a tie is a shared use; when it fits clearly better than anything the leader does
+        # alone ("get this zip tie off the cable"), that shared use is the reading
+        own = self._own_index[ranked[0]]
+        shared_reading = len(tied) > 1 and (
+            sims is None or not own.size or float(sims[own].max()) < s[0] - cfg.margin / 2)
+        if unclear and len(open_vessels) == 1 and _INSIDE.search(text):
+            # "the thing the eggs go in": no clear fit, but one thing on the table holds things
+            chosen = open_vessels[0]
+            return chosen, [chosen, *(o for o in ranked if o != chosen)], False, (), "", float(probs[ranked.index(chosen)])
         if s[0] < cfg.min_score:
             close = [o for o, v in zip(ranked, s) if v >= s[0] - 2 * cfg.margin]
             ambiguous, candidates = True, tuple(close if len(close) > 1 else ranked)
             reason = f"nothing on the table fits clearly (best {ranked[0]} at {s[0]:.2f})"
         elif len(s) > 1 and s[0] - s[1] < cfg.margin and not (
             cfg.cue_agreement and bare is None
-            and self._cues_agree(text, verb, [o for o, v in zip(ranked, s) if s[0] - v < cfg.margin])
+            and self._cues_agree(text, verb, [o for o, v in zip(ranked, s) if s[0] - v < cfg.margin], shared_reading)
         ):
             close = [o for o, v in zip(ranked, s) if s[0] - v < cfg.margin]
             winner = None
@@ -436,7 +505,7 @@ class EmbeddedGrounder:
             described = described_objects(content, open_ids, self.lexicon.part_words)
             if described:  # only the objects with the parts described stay in question
                 open_ids = described
-        core = strip_generic_head(content)
+        core = strip_generic_head(content) or described_activity(content) or ""
         if len(described) > 1 and (rest := description_rest(content)):
             core = rest  # "the thing with jaws that snips wire": what it does decides among them
         residual = _remove_names(self.lexicon, content, named) if named else ""
@@ -521,7 +590,7 @@ class EmbeddedGrounder:
                 reason = "the request names nothing specific"
         else:
             chosen, ranked, ambiguous, candidates, reason, confidence = self._decide_by_scores(
-                scores, doubt, ranked, open_ids, serving, verb, bare, core or content, workpiece_vec)
+                scores, doubt, ranked, open_ids, serving, verb, bare, core or content, workpiece_vec, sims)
 
         if chosen is not None:
             human, robot, use = self._choice_regions(chosen, named, described, content, residual, res_sims,
@@ -566,6 +635,18 @@ def _remove_places(text: str, mentions: Sequence) -> str:
         text = head + text[end:]
     return re.sub(r"\s+", " ", text).strip()
 
+
+def _negated_description(span: str, text: str) -> bool:
+    """Whether a negated span describes a thing ("not the one you grip with", "the one
+    that isn't sharp"), rather than saying what is missing ("there's no bulb up there")."""
+    if DESCRIBED_THING.match(span):
+        return True
+    return re.search(rf"\b(?:one|thing|tool)s?\s+(?:that|which)(?:'s|\s+is)?\s+(?:isn't|not)\s+{re.escape(span)}",
+                     text) is not None
+
+
+#: Where a request goes on to a second action: "twist the cap off and fill it up".
+_NEXT_ACTION = re.compile(r"\s(?:and then|and|then)\s")
 
 #: A request that ends on where things go: "the thing you cook eggs in", "what I drink from".
 _INSIDE = re.compile(r"\b(?:in|into|out of|from)(?: it)?$")

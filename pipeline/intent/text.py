@@ -136,6 +136,10 @@ def _split_corrections(text: str) -> tuple[str, list[str]]:
     return text, dropped
 
 
+#: Words after which a determiner continues the negated noun phrase ("not the one with the cap").
+_JOINING = frozenset("or and nor with by of for in on from into that which you i we".split())
+
+
 def _split_negation(text: str) -> tuple[str, list[str]]:
     """Remove negated spans: from a cue to the next comma or positive restart."""
     tokens = text.split()
@@ -161,9 +165,10 @@ def _split_negation(text: str) -> tuple[str, list[str]]:
         span: list[str] = []
         while j < len(tokens) and tokens[j] != "," and not (span and tokens[j] in NEGATION_END):
             # a second noun phrase starts a new, positive span: "not the knife the scissors"
-            # ("not the knife or the scissors" and "don't want to use the drill" stay negated)
+            # ("not the knife or the scissors", "don't want to use the drill" and "not the
+            # one with the cap" stay negated)
             if (tokens[j] in DETERMINERS and any(t in DETERMINERS for t in span)
-                    and any(t not in DETERMINERS for t in span) and span[-1] not in ("or", "and", "nor")):
+                    and any(t not in DETERMINERS for t in span) and span[-1] not in _JOINING):
                 break
             span.append(tokens[j])
             j += 1

@@ -15,10 +15,10 @@ uses:
     phrases: [pour a glass, fill my glass]
     human_part: body
   - verb: open
-    phrases: [open the bottle, take the cap off, carry the bottle by the neck, unscrew the cap, twist the cap off, unscrew the lid, open the spout, flip the spout open, open the flip top]
+    phrases: [open the bottle, take the cap off, carry the bottle by the neck, unscrew the cap, twist the cap off, unscrew the lid, open the spout, open the flip top]
     human_part: neck
   - verb: carry
-    phrases: [refill the bottle, take water on a hike, keep water with me, stay hydrated, fill up the bottle, go for a run, take it to the gym, fill it up to take with me, take it on a bushwalk, take water to work, pack some water in my bag, take it on the bike ride, refill it at the tap, take some water to school]
+    phrases: [refill the bottle, take water on a hike, keep water with me, stay hydrated, fill up the bottle, go for a run, take it to the gym, fill it up to take with me, take it on a bushwalk, take water to work, pack some water in my bag, take it on the bike ride, refill it at the tap, take some water to school, seal it and put it in my bag, chuck it in my backpack]
     human_part: body
 vessel: true
 mesh:

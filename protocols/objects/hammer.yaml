@@ -11,6 +11,12 @@ uses:
   - verb: hammer
     phrases: [hammer a nail, drive a nail, hang a picture, hit the nail, put up a picture frame, whack this, hit things, hammer in a tack, tap the nail in, put a nail in the wall, hang a mirror, put up a hook, hammer the nails in]
     human_part: handle
+  - verb: pound
+    phrases: [pound the nail in, pound the stake into the ground, pound it flat]
+    human_part: handle
+  - verb: bang
+    phrases: [bang the nail in, bang it into place, strike the chisel]
+    human_part: handle
   - verb: pull
     phrases: [pull out a nail, remove the nail, get the nail out with the claw, take the nails out, yank out the old nails]
     human_part: handle

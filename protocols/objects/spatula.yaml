@@ -9,7 +9,7 @@ parts:
     description: the flat, often slotted turner at the end, with its slots and edge
 uses:
   - verb: flip
-    phrases: [flip pancakes, flip the burger, flip the omelette, flip the egg, flip the fish, slide it under the eggs, flip the patties, flip the tortilla, flip the toastie]
+    phrases: [flip pancakes, flip the burger, flip the omelette, flip the egg, flip the fish, slide it under the eggs, get under the pancake, lift the pancake, get under the fried egg, loosen the stuck pancake, flip the patties, flip the tortilla, flip the toastie]
     human_part: handle
   - verb: stir
     phrases: [stir the vegetables, move the food around, stir the mince, break up the mince]
