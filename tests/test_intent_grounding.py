@@ -438,9 +438,33 @@ def test_a_description_is_decided_by_most_of_its_part_words(grounder):
     assert (it.object, it.human_region) == ("bottle", "neck")  # described, and the use sets the part
 
 
-def test_size_colour_or_material_alone_asks(grounder):
-    it = grounder.ground("the plastic one", ["hairbrush", "controller", "bottle"])
-    assert it.ambiguous and "catalogue can check" in it.reason
+def test_a_material_is_checked_against_what_each_object_is_made_of(grounder):
+    it = grounder.ground("the plastic one", ["hairbrush", "controller", "bottle"])  # all three can be
+    assert it.ambiguous and set(it.candidates) == {"hairbrush", "controller", "bottle"}
+    it = grounder.ground("the ceramic one with the handle", ["mug", "hairbrush", "bottle"])
+    assert (it.object, it.ambiguous) == ("mug", False)
+    it = grounder.ground("the heavy steel one", ["wrench", "controller", "hammer"])
+    assert it.ambiguous and set(it.candidates) == {"wrench", "hammer"}
+
+
+def test_size_words_are_compared_on_the_meshes(grounder):
+    lex = grounder.lexicon
+    # bounding boxes of the procedural meshes: the pan's is many times the marker's
+    assert lex.sizes["pan"]["volume"] > 10 * lex.sizes["marker"]["volume"]
+    it = grounder.ground("the big one", ["pan", "marker", "toothbrush"])
+    assert (it.object, it.ambiguous) == ("pan", False)
+    it = grounder.ground("the big brush, not the little one", ["hairbrush", "toothbrush", "mug"])
+    assert (it.object, it.ambiguous) == ("hairbrush", False)
+    it = grounder.ground("the small brush for your mouth", ["marker", "toothbrush", "hairbrush"])
+    assert (it.object, it.ambiguous) == ("toothbrush", False)
+    # a spatula is not clearly longer than a kitchen knife: ask
+    it = grounder.ground("the long one", ["spatula", "knife", "mug"])
+    assert it.ambiguous and {"spatula", "knife"} <= set(it.candidates)
+
+
+def test_colour_alone_asks(grounder):
+    it = grounder.ground("the red one", ["mug", "bottle", "marker"])
+    assert it.ambiguous and "does not single out one object" in it.reason
     assert unverifiable_description("the big red one")
     assert not unverifiable_description("the one with the cap")
 
@@ -543,4 +567,4 @@ def test_a_shared_use_that_fits_clearly_best_is_not_settled_by_another_word(grou
 
 def test_an_adjective_alone_is_a_description_the_catalogue_cannot_check(grounder):
     it = grounder.ground("I need something heavy", ["wrench", "marker", "hammer"])
-    assert it.ambiguous and "not one the catalogue can check" in it.reason
+    assert it.ambiguous and "does not single out one object" in it.reason

@@ -90,6 +90,14 @@ def test_unknown_part_is_refused_naming_file_and_field(tmp_path):
     assert "unknown part 'lid'" in str(err.value)
 
 
+def test_looks_must_be_single_lower_case_words(tmp_path):
+    p = _write(tmp_path, "thing.yaml", (BASE % ("grip", "top", "[0.1, 0.02, 0.02]")).replace(
+        "mesh:", "looks: [metal, Stainless Steel]\nmesh:", 1))
+    with pytest.raises(ProtocolError) as err:
+        load_catalogue(p)
+    assert str(p) in str(err.value) and "looks" in str(err.value) and "'Stainless Steel'" in str(err.value)
+
+
 def test_implausible_size_is_refused(tmp_path):
     p = _write(tmp_path, "thing.yaml", BASE % ("grip", "top", "[2.0, 0.02, 0.02]"))
     with pytest.raises(ProtocolError, match=r"mesh\.recipe\.1.*implausible size"):

@@ -1,9 +1,10 @@
 """Requests that describe the thing instead of naming it: "the one with the cap", "the
-battery one that spins", "the plastic one".
+battery one that spins", "the ceramic one", "the big brush".
 
-The words of a description are looked up in the objects' part names and part
-descriptions (`Lexicon.part_words`); size, shape, colour and material words are not in
-the catalogue, so they pick nothing.
+The words of a description are looked up in the objects' part names, part descriptions
+and `looks` (what each is commonly made of and looks like: `Lexicon.describing_words`);
+size words are compared on the objects' meshes (`Lexicon.sizes`); colours are not in the
+catalogue (they depend on the lab's objects), so they pick nothing.
 """
 from __future__ import annotations
 
@@ -18,12 +19,24 @@ _DESCRIBING = re.compile(r"\b(?:with|by|has|having|has got|got|runs on|takes)\s+
 DESCRIBED_THING = re.compile(
     r"^(?:(?:the|a|an|that|this|whichever|which)\s+)?(?:\w+\s+){0,2}(?:one|thing|tool|object|item|gadget)s?\b|^something\b"
 )
-#: Size and shape words are relative (every handle is "long" next to a mug's): they describe
-#: no part well enough to pick an object by.
+#: Words of size: compared between the objects on the table, not looked up.
+#: word -> (measure, +1 for the largest / -1 for the smallest)
+SIZE_WORDS = {
+    "big": ("volume", 1), "large": ("volume", 1), "huge": ("volume", 1), "bigger": ("volume", 1),
+    "larger": ("volume", 1), "small": ("volume", -1), "little": ("volume", -1), "tiny": ("volume", -1),
+    "smaller": ("volume", -1), "mini": ("volume", -1),
+    "long": ("length", 1), "longer": ("length", 1), "tall": ("length", 1), "taller": ("length", 1),
+    "short": ("length", -1), "shorter": ("length", -1),
+}
+#: How much bigger (volume of the bounding box) or longer the extreme object must be than
+#: the next for a size word to pick it; otherwise the size word does not separate them.
+SIZE_RATIO = {"volume": 2.0, "length": 1.5}
+#: Colours depend on the lab's objects; the catalogue does not record them.
+COLOUR_WORDS = frozenset("red blue green black white yellow silver grey gray orange pink purple brown gold".split())
+#: Words of look, feel, size and colour: a description of nothing else names no use or part.
 RELATIVE_WORDS = frozenset(
-    "long short big small large little tiny thin thick wide narrow flat round heavy light tall "
-    "pointy shiny metal plastic wooden red blue green black white yellow silver grey gray".split()
-)
+    "thin thick wide narrow flat round heavy light pointy shiny metal plastic wooden".split()
+) | COLOUR_WORDS | frozenset(SIZE_WORDS)
 #: "the sharp one", "the battery one that spins": words of the parts before "one"/"thing".
 _DESCRIBED_BY_WORD = re.compile(r"^(?:the|a|an|that|this)\s+((?:\w+\s+){1,2})(?:one|thing)s?\b(.*)$")
 _DESCRIBING_HEAD = frozenset("thing object tool item hold grab take need want give pass hand whichever which".split())
@@ -32,30 +45,61 @@ _DESCRIPTION_END = re.compile(
 )
 
 
-def described_objects(text: str, objects: Sequence[str], part_words: Mapping[str, frozenset[str]]) -> list[str]:
-    """Objects among `objects` whose parts the request describes ("the one with the
-    cap", "the thing you hold by the handle"): those whose part names and descriptions
-    hold the most of the description's words, at least half of them. [] when there is
-    no description or no object fits it."""
+def described_objects(text: str, objects: Sequence[str], part_words: Mapping[str, frozenset[str]],
+                      sizes: Mapping[str, Mapping[str, float]] | None = None) -> list[str]:
+    """Objects among `objects` that the request describes ("the one with the cap", "the
+    thing you hold by the handle", "the ceramic one"): those whose describing words hold
+    the most of the description's words, at least half of them, narrowed by its size
+    words when `sizes` are given ("the big brush"). [] when there is no description or
+    no object fits it."""
     m = _DESCRIBING.search(text)
     a = _DESCRIBED_BY_WORD.match(text)
     if m and DESCRIBED_THING.match(text):
         phrase = _DESCRIPTION_END.split(m.group(1), maxsplit=1)[0]
+        if a and a.start(2) <= m.start():
+            phrase = f"{a.group(1)} {phrase}"  # "the round one with the long handle": both say something
     elif a:
         phrase = a.group(1)
     else:
         return []
-    words = noun_stems(phrase) - {"one", "thing"} - RELATIVE_WORDS
-    if not words:
-        return []
-    # the objects whose parts share the most of its words, at least half of them
-    # ("the trigger and the battery pack": the drill's grip has the trigger and the battery)
-    hits = {o: len(words & part_words[o]) for o in objects}
-    best = max(hits.values(), default=0)
-    if best == 0 or 2 * best < len(words):
-        return []
-    return [o for o in objects if hits[o] == best]
+    return _fitting(phrase, objects, part_words, sizes)
 
+
+def _fitting(phrase: str, objects: Sequence[str], part_words: Mapping[str, frozenset[str]],
+             sizes: Mapping[str, Mapping[str, float]] | None) -> list[str]:
+    words = set(re.findall(r"[a-z]+", phrase.lower()))
+    size_words = [w for w in words if w in SIZE_WORDS] if sizes is not None else []
+    words = noun_stems(phrase) - {"one", "thing"} - COLOUR_WORDS - set(SIZE_WORDS)
+    fit = list(objects)
+    if words:
+        # the objects whose describing words share the most of its words, at least half of
+        # them ("the trigger and the battery pack": the drill's grip has the trigger and the battery)
+        hits = {o: len(words & part_words[o]) for o in objects}
+        best = max(hits.values(), default=0)
+        if best == 0 or 2 * best < len(words):
+            return []
+        fit = [o for o in objects if hits[o] == best]
+    if size_words and len(fit) > 1:
+        pick = by_size(size_words, fit, sizes)
+        if pick is not None:
+            return [pick]
+        return fit if words else []
+    return fit if words else []
+
+
+def by_size(size_words: Sequence[str], objects: Sequence[str], sizes: Mapping[str, Mapping[str, float]]) -> str | None:
+    """The one object the size words pick: clearly the largest (or smallest) by each
+    measure said, else None."""
+    picks = set()
+    for w in size_words:
+        measure, sign = SIZE_WORDS[w]
+        ranked = sorted(objects, key=lambda o: -sign * sizes[o][measure])
+        first, second = sizes[ranked[0]][measure], sizes[ranked[1]][measure]
+        ratio = first / second if sign > 0 else second / first
+        if ratio < SIZE_RATIO[measure]:
+            return None
+        picks.add(ranked[0])
+    return picks.pop() if len(picks) == 1 else None
 
 def description_rest(text: str) -> str:
     """What a description by parts says besides the parts ("snips wire" in "the thing
@@ -97,18 +141,12 @@ def only_described(text: str) -> bool:
     return all(w in STOP_WORDS or w in _DESCRIBING_HEAD for w in head)
 
 
-def parts_described(text: str, objects: Sequence[str], part_words: Mapping[str, frozenset[str]]) -> list[str]:
-    """Objects whose parts hold the most of a short description's words, at least half
-    of them ("sharp" in "the one that isn't sharp": the knife's and the scissors' blades);
-    [] when none. For a negated span, where no "the one with" frames the description."""
-    words = noun_stems(text) - {"one", "thing"} - RELATIVE_WORDS
-    if not words:
-        return []
-    hits = {o: len(words & part_words[o]) for o in objects}
-    best = max(hits.values(), default=0)
-    if best == 0 or 2 * best < len(words):
-        return []
-    return [o for o in objects if hits[o] == best]
+def parts_described(text: str, objects: Sequence[str], part_words: Mapping[str, frozenset[str]],
+                    sizes: Mapping[str, Mapping[str, float]] | None = None) -> list[str]:
+    """Objects that a short description fits ("sharp" in "the one that isn't sharp": the
+    knife's and the scissors' blades; "the little one"); [] when none. For a negated
+    span, where no "the one with" frames the description."""
+    return _fitting(text, objects, part_words, sizes)
 
 
 #: "the cutting one", "the one for drilling": an activity said as a description.

@@ -26,6 +26,8 @@ from pipeline.intent.descriptions import (
     described_objects,
     description_rest,
     only_described,
+    SIZE_WORDS,
+    by_size,
     parts_described,
     unverifiable_description,
 )
@@ -365,12 +367,16 @@ class EmbeddedGrounder:
                     excluded.extend(out)
         return excluded
 
+    def _sizes_if_said(self, text: str) -> dict[str, dict[str, float]] | None:
+        """The objects' sizes when the text has a size word (they are built on first use)."""
+        return self.lexicon.sizes if set(text.split()) & SIZE_WORDS.keys() else None
+
     def _described_away(self, span: str, objects: Sequence[str]) -> list[str]:
         """The objects a negated description fits: by their parts' words, else the one
         object whose use phrases fit it clearly best; [] when it fits none clearly."""
         if not objects:
             return []
-        by_parts = parts_described(span, objects, self.lexicon.part_words)
+        by_parts = parts_described(span, objects, self.lexicon.describing_words, self._sizes_if_said(span))
         if by_parts:
             return by_parts
         core = strip_generic_head(request_content(span))
@@ -502,7 +508,8 @@ class EmbeddedGrounder:
         content = request_content(_remove_places(clean.positive, every_mention))
         described: list[str] = []
         if not named and not absent:
-            described = described_objects(content, open_ids, self.lexicon.part_words)
+            described = described_objects(content, open_ids, self.lexicon.describing_words,
+                                          self._sizes_if_said(content))
             if described:  # only the objects with the parts described stay in question
                 open_ids = described
         core = strip_generic_head(content) or described_activity(content) or ""
@@ -553,19 +560,22 @@ class EmbeddedGrounder:
             besides = self._scores(res_sims, named)  # what is said besides the shared name
             order = sorted(named, key=lambda o: -besides[o][0])
             gap = besides[order[0]][0] - besides[order[1]][0]
-            if len(only_direct) == 1 and order[0] == only_direct[0] and gap >= cfg.margin:
+            sized = [w for w in residual.split() if w in SIZE_WORDS]
+            if sized and (pick := by_size(sized, named, self.lexicon.sizes)) is not None:
+                chosen, confidence = pick, cfg.named_confidence  # "the big brush"
+            elif len(only_direct) == 1 and order[0] == only_direct[0] and gap >= cfg.margin:
                 chosen, confidence = order[0], cfg.named_confidence
             else:
                 chosen, ambiguous, candidates = order[0], True, tuple(order)
                 reason = f"several objects on the table fit the name: {', '.join(order)}"
         elif len(described) == 1:
             chosen, confidence = described[0], cfg.named_confidence
-        elif unverifiable_description(content):
-            chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
-            reason = "the description (size, colour or material) is not one the catalogue can check"
         elif described and only_described(content):
             chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
             reason = f"the description fits several objects: {', '.join(ranked)}"
+        elif unverifiable_description(content):
+            chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
+            reason = "the description (size, colour or material) does not single out one object on the table"
         elif absent:
             chosen, ambiguous, candidates = None, True, ()
             reason = f"not on the table: {', '.join(absent)}"

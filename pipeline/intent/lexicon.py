@@ -118,6 +118,11 @@ class Lexicon:
         self.part_words: dict[str, frozenset[str]] = {
             o.id: frozenset(noun_stems(" ".join((*o.parts, *o.part_descriptions.values())))) for o in catalogue
         }
+        #: what a description of the thing may say: its parts, and what it is made of and looks like
+        self.describing_words: dict[str, frozenset[str]] = {
+            o.id: self.part_words[o.id] | frozenset(noun_stems(" ".join(o.looks))) for o in catalogue
+        }
+        self._sizes: dict[str, dict[str, float]] | None = None
         own = set(self._owners)
         others = [normalise(n) for n in catalogue.other_things if normalise(n) not in own]
         alternation = "|".join(re.escape(n) for n in sorted(others, key=len, reverse=True))
@@ -163,6 +168,19 @@ class Lexicon:
         hair brush, "screw" for the screwdriver's "take the screw out")."""
         texts = [p.text for p in self.phrases if p.object == object_id]
         return frozenset(content_stems(" ".join(texts)))
+
+    @property
+    def sizes(self) -> dict[str, dict[str, float]]:
+        """Per object, from its mesh: `volume` of the bounding box (m^3) and `length`, its
+        longest extent (m); for "the big one", "the long one". Built on first use."""
+        if self._sizes is None:
+            from pipeline.objects.mesh import build_object_mesh  # trimesh: only when a size is said
+
+            self._sizes = {}
+            for obj in self.catalogue:
+                extents = build_object_mesh(obj).mesh.extents
+                self._sizes[obj.id] = {"volume": float(extents.prod()), "length": float(extents.max())}
+        return self._sizes
 
     def serves(self, object_id: str, verb: str) -> bool:
         """Whether the catalogue gives the object a use with this verb (stemmed)."""

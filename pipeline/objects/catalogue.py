@@ -11,6 +11,7 @@ user meshes whose label count does not match their faces, naming file and field.
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Any, Literal
 
@@ -162,6 +163,9 @@ class ObjectSpec(_Strict):
     default_human_part: str | None = None
     default_robot_part: str | None = None
     vessel: bool = False  # things are cooked, carried or drunk *in* it ("what you cook an omelette in")
+    #: what the object is commonly made of and looks or feels like ("ceramic", "heavy",
+    #: "round"), for descriptions such as "the ceramic one"; size is read from the mesh
+    looks: tuple[str, ...] = ()
     mesh: MeshSpec
 
     _source: Path | None = PrivateAttr(default=None)
@@ -193,6 +197,14 @@ class ObjectSpec(_Strict):
         if dupes:
             raise ValueError(f"duplicate part names: {', '.join(dupes)}")
         return parts
+
+    @field_validator("looks")
+    @classmethod
+    def _single_words(cls, looks: tuple[str, ...]) -> tuple[str, ...]:
+        bad = [w for w in looks if not re.fullmatch(r"[a-z]+", w)]
+        if bad:
+            raise ValueError(f"looks: {', '.join(repr(w) for w in bad)} is not one lower-case word")
+        return looks
 
     @model_validator(mode="after")
     def _known_parts(self) -> "ObjectSpec":

@@ -21,6 +21,7 @@ uses:
     phrases: [refill the bottle, take water on a hike, keep water with me, stay hydrated, fill up the bottle, go for a run, take it to the gym, fill it up to take with me, take it on a bushwalk, take water to work, pack some water in my bag, take it on the bike ride, refill it at the tap, take some water to school, seal it and put it in my bag, chuck it in my backpack]
     human_part: body
 vessel: true
+looks: [plastic, metal, steel, aluminium, glass, clear, transparent, reusable, round, cylindrical, tall]
 mesh:
   recipe:
     - {part: body, shape: cylinder, radius: 0.033, length: 0.16, at: [0, 0, -0.03]}

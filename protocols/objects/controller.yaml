@@ -17,6 +17,7 @@ uses:
   - verb: pair
     phrases: [pair the controller, sync the controller, connect it to the console, press the pairing button, charge the controller, turn the controller on, connect it by bluetooth, plug the controller in to charge]
     human_part: body
+looks: [plastic, curved, wireless, ergonomic]
 mesh:
   recipe:
     - {part: body, shape: box, size: [0.10, 0.05, 0.025], at: [0, 0.01, 0]}

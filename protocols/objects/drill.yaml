@@ -20,6 +20,7 @@ uses:
   - verb: charge
     phrases: [charge the drill battery, swap the battery pack, put a fresh battery on the drill]
     human_part: handle
+looks: [plastic, heavy, cordless, electric, powered, motorised, noisy, chunky]
 mesh:
   recipe:
     - {part: handle, shape: capsule, radius: 0.019, length: 0.13, at: [0, 0, -0.055]}

@@ -17,6 +17,7 @@ uses:
   - verb: signal
     phrases: [signal someone, make a signal, flash the light, flash an sos, signal for help]
     human_part: barrel
+looks: [metal, aluminium, plastic, cylindrical, round, bright, electric]
 mesh:
   recipe:
     - {part: barrel, shape: cylinder, radius: 0.014, length: 0.12, at: [0, 0, -0.06]}

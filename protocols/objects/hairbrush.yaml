@@ -17,6 +17,7 @@ uses:
   - verb: clean
     phrases: [clean the hair out of the brush, pull the hair out of it]
     human_part: handle
+looks: [plastic, wooden, bristly, spiky, paddle, oval]
 mesh:
   recipe:
     - {part: handle, shape: capsule, radius: 0.012, length: 0.13, axis: x, at: [-0.07, 0, 0]}

@@ -32,6 +32,7 @@ uses:
   - verb: flatten
     phrases: [flatten this bit of metal, knock it back into shape]
     human_part: handle
+looks: [metal, steel, iron, wooden, heavy, solid]
 mesh:
   recipe:
     - {part: handle, shape: cylinder, radius: 0.015, length: 0.28, at: [0, 0, -0.14]}

@@ -26,6 +26,7 @@ uses:
   - verb: carve
     phrases: [carve the meat, carve the roast, carve the chicken, carve the turkey, carve the pumpkin]
     human_part: handle
+looks: [metal, steel, stainless, sharp, pointy, pointed, serrated, flat, thin]
 mesh:
   recipe:
     - {part: handle, shape: box, size: [0.10, 0.022, 0.016], at: [-0.05, 0, 0]}

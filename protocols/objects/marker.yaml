@@ -29,6 +29,7 @@ uses:
   - verb: tick
     phrases: [tick the boxes, tick things off the list, circle the date on the calendar]
     human_part: barrel
+looks: [plastic, thin, cylindrical, felt, permanent]
 mesh:
   recipe:
     - {part: barrel, shape: cylinder, radius: 0.009, length: 0.10, at: [0, 0, -0.05]}

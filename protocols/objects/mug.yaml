@@ -28,6 +28,7 @@ uses:
     phrases: [dunk my biscuit, dunk a cookie in my tea]
     human_part: handle
 vessel: true
+looks: [ceramic, china, porcelain, pottery, round, cylindrical, hollow]
 mesh:
   recipe:
     - {part: body, shape: tube, radius: 0.041, inner_radius: 0.0365, length: 0.095, at: [0, 0, 0]}

@@ -27,6 +27,7 @@ uses:
     phrases: [sear the steak, brown the meat, brown the mince, brown the chicken, seal the meat]
     human_part: handle
 vessel: true
+looks: [metal, steel, aluminium, iron, nonstick, round, flat, heavy, shallow, wide]
 mesh:
   recipe:
     - {part: body, shape: tube, radius: 0.11, inner_radius: 0.106, length: 0.045, at: [0, 0, 0.0225]}

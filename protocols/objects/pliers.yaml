@@ -29,6 +29,7 @@ uses:
   - verb: twist
     phrases: [twist the wires together, twist this wire tight, twist the wire ends]
     human_part: handles
+looks: [metal, steel, insulated, rubber]
 mesh:
   recipe:
     - {part: handles, shape: box, size: [0.11, 0.012, 0.01], at: [-0.06, 0.014, 0], rpy_deg: [0, 0, -6]}

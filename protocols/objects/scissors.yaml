@@ -20,6 +20,7 @@ uses:
   - verb: craft
     phrases: [make a collage, make paper snowflakes]
     human_part: handles
+looks: [metal, steel, plastic, sharp, pointy, pointed]
 mesh:
   recipe:
     - {part: blades, shape: box, size: [0.10, 0.018, 0.004], at: [0.045, 0, 0]}

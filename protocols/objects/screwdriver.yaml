@@ -20,6 +20,7 @@ uses:
   - verb: wire
     phrases: [wire a plug, wire up a new plug, put a new fuse in the plug]
     human_part: handle
+looks: [metal, steel, plastic, thin, pointy]
 mesh:
   recipe:
     - {part: handle, shape: cylinder, radius: 0.016, length: 0.10, at: [0, 0, -0.05]}

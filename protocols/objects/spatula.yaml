@@ -20,6 +20,7 @@ uses:
   - verb: turn
     phrases: [turn the eggs, turn the pancake over, turn the sausages, turn the bacon]
     human_part: handle
+looks: [plastic, silicone, metal, steel, wooden, flat, slotted, thin, wide]
 mesh:
   recipe:
     - {part: handle, shape: cylinder, radius: 0.011, length: 0.17, axis: x, at: [-0.085, 0, 0]}

@@ -17,6 +17,7 @@ uses:
   - verb: paste
     phrases: [put toothpaste on it, squeeze toothpaste onto the brush]
     human_part: handle
+looks: [plastic, thin, bristly]
 mesh:
   recipe:
     - {part: handle, shape: capsule, radius: 0.006, length: 0.15, axis: x, at: [-0.07, 0, 0]}

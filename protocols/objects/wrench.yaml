@@ -20,6 +20,7 @@ uses:
   - verb: turn
     phrases: [turn the nut, turn a hex nut, fit it over the nut, turn the bolt, fit it over the bolt]
     human_part: handle
+looks: [metal, steel, chrome, heavy, adjustable]
 mesh:
   recipe:
     - {part: handle, shape: box, size: [0.15, 0.018, 0.007], at: [-0.075, 0, 0]}
