@@ -568,3 +568,27 @@ def test_a_shared_use_that_fits_clearly_best_is_not_settled_by_another_word(grou
 def test_an_adjective_alone_is_a_description_the_catalogue_cannot_check(grounder):
     it = grounder.ground("I need something heavy", ["wrench", "marker", "hammer"])
     assert it.ambiguous and "does not single out one object" in it.reason
+
+
+def test_a_statement_about_a_thing_is_not_a_request_for_it(grounder):
+    # "nail" and "drill bit" are things outside the catalogue, but here they are talked about
+    it = grounder.ground("the nail for the frame is only halfway into the wall", ["pliers", "screwdriver", "hammer"])
+    assert it.object == "hammer" and not it.ambiguous
+    it = grounder.ground("This drill bit's too big for the wall plugs, I need to change it.", ["screwdriver", "drill", "wrench"])
+    assert (it.object, it.human_region) == ("drill", "head")
+    it = grounder.ground("can I have a nail", ["pliers", "screwdriver", "hammer"])  # asked for: not on the table
+    assert it.ambiguous and it.object is None
+
+
+def test_how_it_will_be_held_is_not_part_of_what_is_wanted(grounder):
+    it = grounder.ground("something to fry the mushrooms in ill hold the handle", ["pan", "spatula", "hammer"])
+    assert (it.object, it.human_region, it.ambiguous) == ("pan", "handle", False)
+    it = grounder.ground("Give me the marker, I'll take the cap.", ["marker", "flashlight", "knife"])
+    assert (it.object, it.human_region) == ("marker", "cap")
+    it = grounder.ground("I want to take the cap off", ["bottle", "controller", "flashlight"])  # a use, not a hold
+    assert (it.object, it.human_region, it.ambiguous) == ("bottle", "neck", False)
+
+
+def test_a_name_after_by_or_next_to_says_where(grounder):
+    it = grounder.ground("Could you grab my coffee cup, please? It's by the bottle.", ["bottle", "mug", "marker"])
+    assert (it.object, it.ambiguous) == ("mug", False)

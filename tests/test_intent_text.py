@@ -135,3 +135,28 @@ def test_unpunctuated_transcripts(heard, positive, negative):
 def test_a_negated_description_keeps_its_own_noun_phrase():
     c = clean_request("not the one with the cap, the other one")
     assert c.positive == "the other one" and c.negative == ("the one with the cap",)
+
+
+def test_contractions_without_apostrophes_as_a_recogniser_writes_them():
+    c = clean_request("i dont want the knife i need the scissors")
+    assert c.negative == ("the knife",) and c.positive == "i need the scissors"
+    assert normalise("ill hold the handle") == "i'll hold the handle"
+    assert normalise("i feel ill") == "i feel ill"  # not before a verb: the adjective
+
+
+def test_a_repeated_group_of_words_is_a_restart():
+    c = clean_request("not the um not the wrench the hammer")
+    assert c.positive == "the hammer" and c.negative == ("the wrench",)
+
+
+def test_a_thing_rejected_after_its_name_is_ruled_out():
+    c = clean_request("wrench please the pliers wont do")
+    assert c.negative == ("the pliers",) and "pliers" not in c.positive
+    c = clean_request("that knife is too blunt, the scissors")
+    assert c.negative == ("that knife",) and c.positive == "the scissors"
+
+
+def test_the_hand_it_goes_into_wins_over_a_busy_one():
+    assert clean_request("Put the flashlight in my right hand, I'm holding the bolt with the left.").hand == "right"
+    assert clean_request("The drill into my left hand, please. My right's not been strong since the stroke.").hand == "left"
+    assert clean_request("left hand, the one in my right is full").hand == "left"  # else the first said

@@ -83,7 +83,8 @@ _CARRIER = re.compile(
     r"^(?:so |and |ok |okay |well |hey |robot )?(?:"
     r"(?:can|could|would|will) (?:you|i) (?:please )?(?:pass|give|hand|get|have|bring)(?: me)?"
     r"|i(?:'d| would) like(?: to)?|i want(?: to)?|i need(?: to)?|i have to|i'm going to|i am going to"
-    r"|give me|pass me|hand me|bring me|get me|pass|hand|give|may i have|let me|please|just"
+    r"|give me|pass me|hand me|bring me|get me|pass|hand|give|may i have|let me|let's|please|just"
+    r"|(?:i\s+)?(?:gotta|gonna|wanna|got to|have got to|need to|want to)|i've got to|i'll have to|i'll need to|time to"
     r"|(?:grab|chuck|toss|fetch|pass|give|hand|get|bring) (?:me|us)|(?:can|could|may) i borrow|lend me"
     r")\b\s*"
 )
@@ -505,7 +506,7 @@ class EmbeddedGrounder:
         direct = {m.object for m in mentions if not m.by_head}
         absent = [o for o in dict.fromkeys(m.object for m in mentions if not m.by_head) if o not in scene_ids]
 
-        content = request_content(_remove_places(clean.positive, every_mention))
+        content = request_content(_remove_holding(_remove_places(clean.positive, every_mention)))
         described: list[str] = []
         if not named and not absent:
             described = described_objects(content, open_ids, self.lexicon.describing_words,
@@ -632,6 +633,23 @@ class EmbeddedGrounder:
             backend=self.name,
             elapsed_ms=round((time.perf_counter() - t0) * 1000.0, 3),
         )
+
+
+#: "i'll hold the handle", "i'll take it by the neck": how it will be held, not what is wanted
+#: (the part is read from the whole request by `Lexicon.part_mention`).
+_PART_NAMES = r"(?:handles?|body|neck|grips?|head|barrel|blades?|jaws|shaft|cap)\b(?!\s+(?:off|out)\b)"
+_HOLDING = re.compile(
+    r"\s*\b(?:(?:and\s+)?(?:i'll|i will|i can|let me|so i can)\s+)?(?:hold|grab|grip)\s+(?:it\s+)?"
+    rf"(?:by|a?round|at)?\s*(?:the|its)\s+{_PART_NAMES}"
+    rf"|\s*\b(?:and\s+)?(?:i'll|i will|let me)\s+(?:take|have)\s+(?:it\s+)?(?:by\s+)?(?:the|its)\s+{_PART_NAMES}"
+    rf"|\s*\bby\s+(?:the|its)\s+{_PART_NAMES}"
+)
+
+
+def _remove_holding(text: str) -> str:
+    """The request without the words that say which part the participant will hold."""
+    out = _HOLDING.sub(" ", text)
+    return re.sub(r"\s+", " ", out).strip() or text
 
 
 def _remove_places(text: str, mentions: Sequence) -> str:

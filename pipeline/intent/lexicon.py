@@ -61,7 +61,15 @@ def content_stems(text: str) -> set[str]:
 
 
 #: Right before a name, these make it a place rather than the thing wanted ("in the pan").
-_LOCATIVE = re.compile(r"\b(?:in|into|on|onto|inside|of|to|under)\s+(?:(?:the|a|an|my|your|this|that)\s+)?$")
+_LOCATIVE = re.compile(
+    r"\b(?:in|into|on|onto|inside|of|to|under|by|beside|behind|near|next to|in front of)\s+"
+    r"(?:(?:the|a|an|my|your|this|that)\s+)?$"
+)
+#: After a thing's name, a clause that says something about it ("the nail for the frame is
+#: only halfway in", "the drill bit's too big"): a statement, not a request for the thing.
+_STATEMENT_AFTER = re.compile(
+    r"^(?:'s\b|\s+(?:\w+\s+){0,3}?(?:is|are|was|were|keeps|won't|isn't|doesn't|needs|looks|came|broke|fell)\b)"
+)
 #: What comes before a thing that is asked for: "where's the", "can i have a" (carriers removed).
 _ASKED_FOR = re.compile(
     r"^(?:(?:where's|where is|have you got|do you have|is there|got)\s+)?"
@@ -159,7 +167,7 @@ class Lexicon:
             out.add(verb_stem(use.verb))
             for p in use.phrases:
                 words = normalise(p).split()
-                if words and words[0] not in LIGHT_VERBS and words[0] not in STOP_WORDS:
+                if words and words[0] not in LIGHT_VERBS and words[0] not in STOP_WORDS and "'" not in words[0]:
                     out.add(verb_stem(words[0]))
         return frozenset(out)
 
@@ -232,7 +240,7 @@ class Lexicon:
         if self._other_any is None:
             return None
         for o in self._other_any.finditer(text):
-            if not _ASKED_FOR.match(text[: o.start()]):
+            if not _ASKED_FOR.match(text[: o.start()]) or _STATEMENT_AFTER.match(text[o.end():]):
                 continue  # "change the drill bit" is a use of the drill, not a request for a bit
             for m in self._name_re.finditer(text):
                 if o.start() <= m.start() and m.end() <= o.end() and (o.end() - o.start()) > (m.end() - m.start()):
@@ -245,7 +253,9 @@ class Lexicon:
         if self._other_re is None:
             return None
         m = self._other_re.match(content)
-        return m.group(1) if m else None
+        if m is None or _STATEMENT_AFTER.match(content[m.end(1):]):
+            return None
+        return m.group(1)
 
     def part_mention(self, object_id: str, text: str) -> str | None:
         """A part the participant says they will hold: "by the body", "I'll hold the handle"."""
@@ -254,7 +264,7 @@ class Lexicon:
         if pattern is None:
             alternation = "|".join(re.escape(normalise(p)) for p in sorted(parts, key=len, reverse=True))
             pattern = re.compile(
-                rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at|a?round)\s+"
+                rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at|a?round|(?:i'll|i will) take)\s+"
                 rf"(?:it\s+(?:by|a?round)\s+)?(?:the|its|it's)\s+({alternation})\b"
             )
             self._part_re[object_id] = pattern

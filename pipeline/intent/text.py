@@ -52,8 +52,20 @@ class CleanRequest:
                        corrected=self.corrected[:-1])
 
 
+#: Contractions as a recogniser writes them, without the apostrophe ("i dont want the knife").
+_BARE_CONTRACTIONS = {
+    "dont": "don't", "doesnt": "doesn't", "didnt": "didn't", "isnt": "isn't", "wont": "won't", "cant": "can't",
+    "wasnt": "wasn't", "arent": "aren't", "shouldnt": "shouldn't", "wouldnt": "wouldn't", "couldnt": "couldn't",
+    "im": "i'm", "ive": "i've", "youre": "you're", "thats": "that's", "theres": "there's", "whats": "what's",
+    "itll": "it'll", "ill": "i'll",
+}
+#: "ill" is "i'll" only before a verb ("ill hold the handle"), not "i feel ill".
+_ILL_VERB = frozenset("hold take grab have need use do get be want try go grip".split())
+
+
 def normalise(text: str) -> str:
-    """Lower case, words and commas only ("felt-tip" -> "felt tip", "I'd" stays "i'd")."""
+    """Lower case, words and commas only ("felt-tip" -> "felt tip", "I'd" stays "i'd"),
+    contractions given their apostrophe ("dont" -> "don't")."""
     t = text.lower().replace("\u2019", "'")
     t = re.sub(r"[-_/]", " ", t)
     t = re.sub(r"[.;:!?\u2014\u2013]+", " , ", t)
@@ -61,7 +73,12 @@ def normalise(text: str) -> str:
     t = re.sub(r"(?<![a-z])'|'(?![a-z])", " ", t)
     t = re.sub(r"\s*,\s*", " , ", t)
     t = re.sub(r"\s+", " ", t).strip(" ,")
-    return t
+    words = t.split(" ")
+    for i, w in enumerate(words):
+        c = _BARE_CONTRACTIONS.get(w)
+        if c and (w != "ill" or (i + 1 < len(words) and words[i + 1] in _ILL_VERB)):
+            words[i] = c
+    return " ".join(words)
 
 
 def remove_disfluencies(text: str) -> tuple[str, bool]:
@@ -88,16 +105,23 @@ def remove_disfluencies(text: str) -> tuple[str, bool]:
         if tok == "," and (prev == "," or not out):
             continue
         out.append(tok)
-    # "the , the mug" -> "the mug" (a repeat across a filler that was removed)
+    # "the , the mug" -> "the mug" (a repeat across a filler that was removed);
+    # "not the not the wrench" -> "not the wrench"
     joined = " ".join(out)
     collapsed = re.sub(r"\b(\w+) , \1\b", r"\1", joined)
+    collapsed = re.sub(r"\b((?:[\w']+ ){1,2}[\w']+)(?: ,)? \1\b", r"\1", collapsed)
     changed = changed or collapsed != joined
     return collapsed.strip(" ,"), changed
 
 
 def extract_hand(text: str) -> tuple[str | None, str]:
-    """The receiving hand when said ("to my left hand", "left-handed"), and the text without it."""
+    """The receiving hand when said ("to my left hand", "left-handed"), and the text without it.
+
+    When two hands are said, the one the thing goes into ("in my right hand, I'm holding
+    the bolt with the left") wins; otherwise the first.
+    """
     hand = None
+    into = None
     spans = []
     for m in _HAND_RE.finditer(text):
         phrase = m.group(0)
@@ -105,8 +129,11 @@ def extract_hand(text: str) -> tuple[str | None, str]:
         bare = not re.search(r"hand|side|one|\bmy\b", phrase)
         if bare and m.group(1) == "right":
             continue
-        hand = m.group(1)
+        hand = hand or m.group(1)
+        if into is None and re.match(r"(?:in|into|to)\s", phrase) and not re.match(r"\s*(?:is|'s|are|was)\b", text[m.end():]):
+            into = m.group(1)
         spans.append(m.span())
+    hand = into or hand
     for a, b in reversed(spans):
         text = text[:a] + " " + text[b:]
     text = re.sub(r"\b(?:i'll take it|i'll hold it|i am|i'm)\s*(?=,|$)", " ", text)
@@ -177,15 +204,36 @@ def _split_negation(text: str) -> tuple[str, list[str]]:
     return " ".join(positive), negative
 
 
+#: A thing ruled out after it is named: "the pliers won't do", "that knife is no good".
+_REJECTED_AFTER = re.compile(
+    r"\b((?:the|that|this|those|these|my|your)\s+(?:[a-z]+\s+){0,2}?[a-z]+)\s+"
+    r"(?:won't|will not|doesn't|does not|isn't|is not|ain't|can't|aren't|don't)\s+"
+    r"(?:do|work|help|fit|cut it|be any good|any good|good enough|right|the right one|going to work|gonna work)\b"
+    r"|\b((?:the|that|this|those|these|my|your)\s+(?:[a-z]+\s+){0,2}?[a-z]+)\s+(?:is|are|'s)\s+(?:no good|useless|too \w+)\b"
+)
+
+
+def _split_rejections(text: str) -> tuple[str, list[str]]:
+    spans = []
+    for m in _REJECTED_AFTER.finditer(text):
+        spans.append((m.start(), m.end(), m.group(1) or m.group(2)))
+    for a, b, _ in reversed(spans):
+        text = text[:a] + " , " + text[b:]
+    return re.sub(r"\s+", " ", text).strip(" ,"), [g for _, _, g in spans]
+
+
 def clean_request(text: str) -> CleanRequest:
     """Split a request into wanted text, ruled-out spans and the receiving hand."""
     norm = normalise(text)
     fluent, disfluent = remove_disfluencies(norm)
     hand, without_hand = extract_hand(fluent)
     corrected, dropped = _split_corrections(without_hand)
+    corrected, rejected = _split_rejections(corrected)
     positive, negated = _split_negation(corrected)
+    negated = [*rejected, *negated]
     positive = re.sub(r"\s*,\s*", " ", positive)
     positive = re.sub(r"\s+", " ", positive).strip()
+    positive = re.sub(r"(?:\s+(?:but|and|or|so))+$", "", positive)  # "tighten this, but not with the pliers"
     return CleanRequest(
         original=text,
         text=fluent,

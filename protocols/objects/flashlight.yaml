@@ -9,7 +9,7 @@ parts:
     description: the wide lens end with the bulb, reflector and beam
 uses:
   - verb: light
-    phrases: [see in the dark, light up the cupboard, look under the bed, shine a light, read in the dark, find my way in the dark, it is too dark to see, light this up, look inside the cupboard, the power is out, there is a power cut, the lights went out, go up into the loft, somewhere with no light, light the way, walk outside at night, find the keyhole in the dark, look in the attic, go down to the cellar, go down to the basement, it's pitch black in here, light up the stairs, find something I dropped, see behind the desk]
+    phrases: [see in the dark, light up the cupboard, look under the bed, shine a light, read in the dark, find my way in the dark, it is too dark to see, light this up, look inside the cupboard, the power is out, there is a power cut, the lights went out, go up into the loft, somewhere with no light, light the way, walk outside at night, find the keyhole in the dark, look in the attic, go down to the cellar, go down to the basement, it's pitch black in here, light up the stairs, find something I dropped, see behind the desk, look behind the cooker, see into the back of the cupboard]
     human_part: barrel
   - verb: search
     phrases: [find something under the sofa, look into the engine, check the fuse box, look for my keys in the dark, look under the car, look in the back of the cupboard, look down the drain]

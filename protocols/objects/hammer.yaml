@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: hammer
 name: Hammer
-synonyms: [hammer, claw hammer, mallet, carpenter's hammer, nail hammer, framing hammer, ball peen hammer, ball pein hammer, club hammer, lump hammer, estwing, joiner's hammer]
+synonyms: [hammer, claw hammer, mallet, carpenter's hammer, nail hammer, framing hammer, ball peen hammer, ball pein hammer, club hammer, lump hammer, estwing, joiner's hammer, sledgehammer, sledge hammer]
 parts:
   - name: handle
     description: the long shaft held in the hand
@@ -13,6 +13,12 @@ uses:
     human_part: handle
   - verb: pound
     phrases: [pound the nail in, pound the stake into the ground, pound it flat]
+    human_part: handle
+  - verb: knock
+    phrases: [knock it out, knock it in, knock this into place]
+    human_part: handle
+  - verb: tap
+    phrases: [tap it in gently, tap the picture hook in, tap the tacks in]
     human_part: handle
   - verb: bang
     phrases: [bang the nail in, bang it into place, strike the chisel]

@@ -16,7 +16,7 @@ uses:
     phrases: [pour milk, pour coffee into it, fill the cup, pour a coffee, pour a cup of tea]
     human_part: handle
   - verb: warm
-    phrases: [warm my hands, hold it with both hands, wrap my hands around it, cup it in my hands]
+    phrases: [warm my hands, hold it with both hands, wrap my hands around it, cup it in my hands, my fingers are freezing, my hands are like ice, warm my fingers up]
     human_part: body
   - verb: brew
     phrases: [make a cup of tea, make some coffee, make a cuppa, make a brew, make instant coffee, make a hot chocolate]

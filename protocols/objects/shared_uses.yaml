@@ -7,7 +7,7 @@
 # "How requests are labelled").
 shared_uses:
   - verb: drink
-    phrases: [drink, have a drink, something to drink, drink some water, quench my thirst, i am thirsty, something to drink from, i am parched, my mouth is dry, have some water, get a drink of water]
+    phrases: [drink, have a drink, something to drink, drink some water, quench my thirst, i am thirsty, something to drink from, i am parched, my mouth is dry, have some water, get a drink of water, swallow my tablets, wash my pills down, wash down my medicine]
     objects: {mug: handle, bottle: body}
   - verb: pour
     phrases: [pour water, pour a drink, pour something, fill it with water, water the plants, pour some juice]

@@ -9,7 +9,10 @@ parts:
     description: the flat, often slotted turner at the end, with its slots and edge
 uses:
   - verb: flip
-    phrases: [flip pancakes, flip the burger, flip the omelette, flip the egg, flip the fish, slide it under the eggs, get under the pancake, lift the pancake, get under the fried egg, loosen the stuck pancake, flip the patties, flip the tortilla, flip the toastie]
+    phrases: [flip pancakes, flip the burger, flip the omelette, flip the egg, flip the fish, slide it under the eggs, get under the pancake, get under the fried egg, loosen the stuck pancake, flip the patties, flip the tortilla, flip the toastie]
+    human_part: handle
+  - verb: lift
+    phrases: [lift the pancake, lift the fried egg out, lift the fish out of the pan, lift the fried bread out, lift out the burger]
     human_part: handle
   - verb: stir
     phrases: [stir the vegetables, move the food around, stir the mince, break up the mince]
@@ -18,7 +21,7 @@ uses:
     phrases: [scrape the pan, lift the cookies off the tray, serve the lasagna, scrape off the burnt bits, scrape the griddle, dish out the lasagna]
     human_part: handle
   - verb: turn
-    phrases: [turn the eggs, turn the pancake over, turn the sausages, turn the bacon]
+    phrases: [turn the eggs, turn the pancake over, turn the sausages, turn the bacon, it's burning on one side, turn it before it burns, it needs turning over]
     human_part: handle
 looks: [plastic, silicone, metal, steel, wooden, flat, slotted, thin, wide]
 mesh:

@@ -9,7 +9,7 @@ parts:
     description: the bristle head with its tufts of bristles
 uses:
   - verb: brush
-    phrases: [brush my teeth, clean my teeth, brush teeth before bed, freshen my breath, do my teeth, brush the kids' teeth, brush my tongue, clean my dentures, brush my false teeth, scrub my teeth, my breath smells, get rid of bad breath, my breath smells of garlic, my mouth tastes awful, freshen up my mouth]
+    phrases: [brush my teeth, clean my teeth, brush teeth before bed, freshen my breath, do my teeth, brush the kids' teeth, brush my tongue, clean my dentures, brush my false teeth, scrub my teeth, my breath smells, get rid of bad breath, my breath smells of garlic, my mouth tastes awful, freshen up my mouth, coffee breath, garlic breath, my teeth feel furry]
     human_part: handle
   - verb: clean
     phrases: [clean the grout, scrub the tiles, clean this small gap]

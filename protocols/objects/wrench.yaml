@@ -15,7 +15,7 @@ uses:
     phrases: [loosen the nut, loosen the bolt, undo this bolt, undo the nut, take the nut off, loosen the wheel nuts]
     human_part: handle
   - verb: fix
-    phrases: [repair the faucet, fix the sink, take apart the bike, adjust the bike seat, fix a flat tyre, fix the leaking pipe, fix the tap, fix the plumbing, work on the car, fix the dripping tap, adjust the handlebars, adjust the saddle]
+    phrases: [repair the faucet, fix the sink, take apart the bike, adjust the bike seat, fix a flat tyre, fix the leaking pipe, fix the tap, fix the plumbing, work on the car, fix the dripping tap, the pipe is leaking, tighten the compression fitting, the joint is weeping, adjust the handlebars, adjust the saddle]
     human_part: handle
   - verb: turn
     phrases: [turn the nut, turn a hex nut, fit it over the nut, turn the bolt, fit it over the bolt]
