@@ -592,3 +592,20 @@ def test_how_it_will_be_held_is_not_part_of_what_is_wanted(grounder):
 def test_a_name_after_by_or_next_to_says_where(grounder):
     it = grounder.ground("Could you grab my coffee cup, please? It's by the bottle.", ["bottle", "mug", "marker"])
     assert (it.object, it.ambiguous) == ("mug", False)
+
+
+def test_no_inside_a_sentence_is_not_a_negation_of_the_request(grounder):
+    it = grounder.ground("Console keeps saying no controller found, I'll have to re-sync it.",
+                         ["flashlight", "screwdriver", "controller"])
+    assert (it.object, it.excluded) == ("controller", ())
+    it = grounder.ground("The controller keeps dropping out, I need to re-sync it.", ["flashlight", "drill", "controller"])
+    assert (it.object, it.human_region) == ("controller", "body")  # pairing: held by the body
+    it = grounder.ground("no knife please", ["knife", "scissors", "mug"])
+    assert it.excluded == ("knife",)
+
+
+def test_more_carriers_and_hand_only_requests(grounder):
+    it = grounder.ground("Right hand, I'm tapping these panel pins in.", ["marker", "hammer", "pliers"])
+    assert (it.object, it.hand, it.ambiguous) == ("hammer", "right", False)
+    it = grounder.ground("Stick it in my right hand.", ["mug", "pan", "bottle"])
+    assert it.ambiguous and it.hand == "right" and "does not say which object" in it.reason

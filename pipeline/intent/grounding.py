@@ -85,6 +85,7 @@ _CARRIER = re.compile(
     r"|i(?:'d| would) like(?: to)?|i want(?: to)?|i need(?: to)?|i have to|i'm going to|i am going to"
     r"|give me|pass me|hand me|bring me|get me|pass|hand|give|may i have|let me|let's|please|just"
     r"|(?:i\s+)?(?:gotta|gonna|wanna|got to|have got to|need to|want to)|i've got to|i'll have to|i'll need to|time to"
+    r"|(?:stick|pop|put|place|drop|bung|slap) it(?: in| into| here| there)?|(?:i'm|i am|we're|we are)(?= \w+ing\b)"
     r"|(?:grab|chuck|toss|fetch|pass|give|hand|get|bring) (?:me|us)|(?:can|could|may) i borrow|lend me"
     r")\b\s*"
 )
@@ -183,6 +184,8 @@ class EmbeddedConfig:
     cue_agreement: bool = True  # a close call is decided when every lexical cue points at the leader
     workpiece_test: bool = True  # a close call on a verb all close objects serve is decided by what it acts on
     workpiece_min_score: float = 0.5  # the winning workpiece must fit at least this well
+    weak_fit_floor: float = 0.25  # a best fit below min_score but above this ...
+    weak_fit_lead: float = 0.12  # ... that leads the next by this much is taken (0: never)
 
 
 class EmbeddedGrounder:
@@ -317,14 +320,17 @@ class EmbeddedGrounder:
         controller": "sync" opens one of its pairing phrases), when all such uses agree on
         the part the human holds; the index of one of their phrases, else -1."""
         words = [w for w in said.split() if w != "re"]  # "re-sync" -> "sync"
-        if not words:
-            return -1
-        v = verb_stem(words[0])
-        hits = [j for j in self._use_index[obj]
-                if (p := self.lexicon.phrases[j]).use is not None
-                and (verb_stem(p.use) == v or verb_stem(p.text.split()[0]) == v)]
-        parts = {self.lexicon.phrases[j].human_part for j in hits}
-        return hits[0] if len(parts) == 1 else -1
+        for i, w in enumerate(words):  # the first verb said that opens one of its uses ("... need to re-sync it")
+            if i and words[i - 1] not in _BEFORE_VERB:
+                continue
+            v = verb_stem(w)
+            hits = [j for j in self._use_index[obj]
+                    if (p := self.lexicon.phrases[j]).use is not None
+                    and (verb_stem(p.use) == v or verb_stem(p.text.split()[0]) == v)]
+            if hits:
+                parts = {self.lexicon.phrases[j].human_part for j in hits}
+                return hits[0] if len(parts) == 1 else -1
+        return -1
 
     def _cues_agree(self, text: str, verb: str, close: Sequence[str], tie: bool = False) -> bool:
         """Whether the lexical cues of a close call all point at its leader `close[0]`.
@@ -454,7 +460,9 @@ class EmbeddedGrounder:
             # "the thing the eggs go in": no clear fit, but one thing on the table holds things
             chosen = open_vessels[0]
             return chosen, [chosen, *(o for o in ranked if o != chosen)], False, (), "", float(probs[ranked.index(chosen)])
-        if s[0] < cfg.min_score:
+        weak_but_clear = (cfg.weak_fit_lead > 0 and s[0] >= cfg.weak_fit_floor
+                          and (len(s) == 1 or s[0] - s[1] >= cfg.weak_fit_lead))
+        if s[0] < cfg.min_score and not weak_but_clear:
             close = [o for o, v in zip(ranked, s) if v >= s[0] - 2 * cfg.margin]
             ambiguous, candidates = True, tuple(close if len(close) > 1 else ranked)
             reason = f"nothing on the table fits clearly (best {ranked[0]} at {s[0]:.2f})"
@@ -588,7 +596,7 @@ class EmbeddedGrounder:
                 chosen, confidence = open_ids[0], 0.9
             else:
                 chosen, ambiguous, candidates = ranked[0], True, tuple(ranked)
-                reason = "the request only rules objects out"
+                reason = "the request only rules objects out" if excluded else "the request does not say which object"
         elif bare is not None and len(serving) > 1:
             chosen, ambiguous = ranked[0], True
             candidates = tuple(o for o in ranked if o in serving)
@@ -671,6 +679,10 @@ def _negated_description(span: str, text: str) -> bool:
         return True
     return re.search(rf"\b(?:one|thing|tool)s?\s+(?:that|which)(?:'s|\s+is)?\s+(?:isn't|not)\s+{re.escape(span)}",
                      text) is not None
+
+
+#: Words after which the next word is a verb ("need *to* sync it", "*i'll* pair it").
+_BEFORE_VERB = frozenset("to i'll i we and please just gonna wanna gotta need have got".split())
 
 
 #: Where a request goes on to a second action: "twist the cap off and fill it up".

@@ -180,6 +180,8 @@ def _split_negation(text: str) -> tuple[str, list[str]]:
         if cue == ["no"] and (i + 1 < len(tokens) and tokens[i + 1] in {",", "not", "don't", "no"}):
             i += 2 if tokens[i + 1] == "," else 1
             continue
+        if cue == ["no"] and i > 0 and tokens[i - 1] not in {",", "and", "but", "or", "please", "so"}:
+            cue = None  # "it keeps saying no controller found": not a negation of the request
         if cue in (["leave"], ["forget"]) and i > 0 and tokens[i - 1] != ",":
             cue = None  # "leave the drill, ..." rules out; "I want to leave the room" does not
         if cue is None:
@@ -207,7 +209,7 @@ def _split_negation(text: str) -> tuple[str, list[str]]:
 #: A thing ruled out after it is named: "the pliers won't do", "that knife is no good".
 _REJECTED_AFTER = re.compile(
     r"\b((?:the|that|this|those|these|my|your)\s+(?:[a-z]+\s+){0,2}?[a-z]+)\s+"
-    r"(?:won't|will not|doesn't|does not|isn't|is not|ain't|can't|aren't|don't)\s+"
+    r"(?:won't|will not|isn't|is not|ain't|aren't)\s+"
     r"(?:do|work|help|fit|cut it|be any good|any good|good enough|right|the right one|going to work|gonna work)\b"
     r"|\b((?:the|that|this|those|these|my|your)\s+(?:[a-z]+\s+){0,2}?[a-z]+)\s+(?:is|are|'s)\s+(?:no good|useless|too \w+)\b"
 )
