@@ -251,16 +251,16 @@ def test_stage_from_speech_end_points_recognises_and_grounds(grounder):
 def test_a_close_call_is_decided_when_every_lexical_cue_points_at_the_leader(grounder):
     from pipeline.intent.grounding import EmbeddedConfig
 
-    scene = ["scissors", "knife", "pliers"]
-    utterance = "i want to snip this loose thread off my sleeve"  # "thread": only the scissors' word
+    scene = ["pan", "knife", "bottle"]
+    utterance = "I want to cook some vegetables"  # "cook": only the pan's verb
     it = grounder.ground(utterance, scene)
-    assert (it.object, it.human_region) == ("scissors", "handles") and not it.ambiguous
+    assert (it.object, it.human_region) == ("pan", "handle") and not it.ambiguous
     s = {a.object: a.score for a in it.alternatives}
-    assert s["scissors"] - s["pliers"] < grounder.config.margin  # the cosines alone are a close call
+    assert s["pan"] - s["knife"] < grounder.config.margin  # the cosines alone are a close call
     plain = EmbeddedGrounder(lexicon=grounder.lexicon, embedder=grounder.embedder,
                              config=EmbeddedConfig(cue_agreement=False))
     it = plain.ground(utterance, scene)
-    assert it.ambiguous and "scissors" in it.candidates
+    assert it.ambiguous and "pan" in it.candidates
 
 
 def test_cues_must_all_point_at_the_leader_and_never_promote_another(grounder):
@@ -609,3 +609,23 @@ def test_more_carriers_and_hand_only_requests(grounder):
     assert (it.object, it.hand, it.ambiguous) == ("hammer", "right", False)
     it = grounder.ground("Stick it in my right hand.", ["mug", "pan", "bottle"])
     assert it.ambiguous and it.hand == "right" and "does not say which object" in it.reason
+
+
+def test_situations_are_matched_but_lend_no_cue_words_and_no_verbs(grounder):
+    lex = grounder.lexicon
+    situations = [p for p in lex.phrases if p.situation]
+    assert situations and all(p.workpiece == "" for p in situations)
+    # every word of the knife's situations that is in none of its names or phrases is no cue
+    knife_phrases = " ".join(p.text for p in lex.phrases if p.object == "knife" and not p.situation)
+    from pipeline.intent.lexicon import content_stems
+    only_in_situations = set().union(*(content_stems(p.text) for p in situations if p.object == "knife")) - content_stems(knife_phrases)
+    assert only_in_situations and not (only_in_situations & lex.cue_words["knife"])
+    # a situation still grounds the request
+    it = grounder.ground("these spuds still have their skins on", ["pan", "scissors", "knife"])
+    assert (it.object, it.ambiguous) == ("knife", False)
+
+
+def test_a_named_objects_part_is_not_read_from_its_situations(grounder):
+    # "it's" opens one of the controller's pairing situations; the grips are still the part held
+    it = grounder.ground("Chuck us the joystick, it's my turn.", ["flashlight", "bottle", "controller"])
+    assert (it.object, it.human_region) == ("controller", "grips")

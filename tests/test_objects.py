@@ -98,6 +98,13 @@ def test_looks_must_be_single_lower_case_words(tmp_path):
     assert str(p) in str(err.value) and "looks" in str(err.value) and "'Stainless Steel'" in str(err.value)
 
 
+def test_situations_are_read_with_their_use(tmp_path):
+    p = _write(tmp_path, "thing.yaml", (BASE % ("grip", "top", "[0.1, 0.02, 0.02]")).replace(
+        "phrases: [use it], human_part: grip}", "phrases: [use it], situations: [the thing is stuck], human_part: grip}", 1))
+    use = load_catalogue(p)["thing"].uses[0]
+    assert use.situations == ("the thing is stuck",)
+
+
 def test_implausible_size_is_refused(tmp_path):
     p = _write(tmp_path, "thing.yaml", BASE % ("grip", "top", "[2.0, 0.02, 0.02]"))
     with pytest.raises(ProtocolError, match=r"mesh\.recipe\.1.*implausible size"):

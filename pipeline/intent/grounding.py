@@ -81,7 +81,7 @@ def check_scene(lexicon: Lexicon, scene: Sequence[str]) -> tuple[str, ...]:
 
 _CARRIER = re.compile(
     r"^(?:so |and |ok |okay |well |hey |robot )?(?:"
-    r"(?:can|could|would|will) (?:you|i) (?:please )?(?:pass|give|hand|get|have|bring)(?: me)?"
+    r"(?:can|could|would|will) (?:you|i) (?:please |just )?(?:pass|give|hand|get|have|bring|put|pop|stick)(?: me| it)?"
     r"|i(?:'d| would) like(?: to)?|i want(?: to)?|i need(?: to)?|i have to|i'm going to|i am going to"
     r"|give me|pass me|hand me|bring me|get me|pass|hand|give|may i have|let me|let's|please|just"
     r"|(?:i\s+)?(?:gotta|gonna|wanna|got to|have got to|need to|want to)|i've got to|i'll have to|i'll need to|time to"
@@ -216,6 +216,8 @@ class EmbeddedGrounder:
         self._generic: np.ndarray | None = None
         self._index = {o: np.flatnonzero(self._objects == o) for o in self.lexicon.catalogue.ids}
         self._use_index = {o: np.flatnonzero((self._objects == o) & ~self._is_name) for o in self.lexicon.catalogue.ids}
+        self._phrase_only_index = {
+            o: np.array([j for j in idx if not phrases[j].situation], dtype=int) for o, idx in self._use_index.items()}
         owners: dict[str, set[str]] = {}
         for p in phrases:
             owners.setdefault(p.text, set()).add(p.object)
@@ -307,9 +309,10 @@ class EmbeddedGrounder:
             return self.lexicon.serves(obj, verb)
         return self._has_use_verb(obj, verb)
 
-    def _use_scores(self, sims: np.ndarray | None, obj: str) -> tuple[float, int]:
-        """Best use phrase of one object (for the region when the object was named)."""
-        idx = self._use_index[obj]
+    def _use_scores(self, sims: np.ndarray | None, obj: str, situations: bool = True) -> tuple[float, int]:
+        """Best use phrase of one object (for the region when the object was named: then
+        without the situations, which describe the need rather than what is done with it)."""
+        idx = self._use_index[obj] if situations else self._phrase_only_index[obj]
         if sims is None or idx.size == 0:
             return 0.0, -1
         k = int(np.argmax(sims[idx]))
@@ -324,7 +327,7 @@ class EmbeddedGrounder:
             if i and words[i - 1] not in _BEFORE_VERB:
                 continue
             v = verb_stem(w)
-            hits = [j for j in self._use_index[obj]
+            hits = [j for j in self._phrase_only_index[obj]
                     if (p := self.lexicon.phrases[j]).use is not None
                     and (verb_stem(p.use) == v or verb_stem(p.text.split()[0]) == v)]
             if hits:
@@ -403,7 +406,7 @@ class EmbeddedGrounder:
         besides the name (or the verb said with it), for a description by parts the
         defaults, otherwise from the use phrase that matched."""
         if chosen in named:
-            s_use, j = self._use_scores(res_sims, chosen)
+            s_use, j = self._use_scores(res_sims, chosen, situations=False)
             if s_use < self.config.named_region_min_score:
                 j = self._use_by_verb(chosen, residual)
                 s_use = 1.0 if j >= 0 else s_use

@@ -84,13 +84,16 @@ class UsePhrase:
     use: str | None  # catalogue verb; None for a name phrase
     human_part: str
     robot_part: str
+    #: a situation that calls for the use ("the onion for the soup is still whole"): matched
+    #: like a phrase, but its words are no cues and it opens with no verb
+    situation: bool = False
 
     @property
     def workpiece(self) -> str:
         """What a use phrase acts on, without its opening verb ("my hair" in "brush my
-        hair"); '' for names and one-word phrases."""
+        hair"); '' for names, situations and one-word phrases."""
         words = self.text.split()
-        return " ".join(words[1:]) if self.use is not None and len(words) > 1 else ""
+        return " ".join(words[1:]) if self.use is not None and not self.situation and len(words) > 1 else ""
 
 
 @dataclass(frozen=True)
@@ -138,9 +141,9 @@ class Lexicon:
         self._other_any = re.compile(rf"\b(?:{alternation})(?:s|es)?\b") if others else None
         self._other_re = (
             re.compile(
-                r"^(?:(?:do you have|have you got|you got|is there|are there|got|any)\s+)?"
+                r"^(?:(?:do you have|have you got|you got|is there|are there|got|any|where is|where's|where are)\s+)?"
                 r"(?:(?:the|a|an|my|your|some|any|that|this|those|these)\s+(?:pair of\s+)?(?:(?!(?:one|thing|for|with|to|of)\b)\w+\s+){0,2})?"
-                rf"({alternation})(?:s|es)?(?:\s+(?:so|to|for|because|and)\b.*)?$"
+                rf"({alternation})(?:s|es)?(?:\s+(?:so|to|for|because|and|can|could|may|please)\b.*)?$"
             )
             if others else None
         )
@@ -155,6 +158,8 @@ class Lexicon:
                 rp = use.robot_part or obj.robot_part_for(use.human_part)
                 for p in dict.fromkeys((use.verb, *use.phrases)):
                     yield UsePhrase(obj.id, normalise(p), use.verb, use.human_part, rp)
+                for p in dict.fromkeys(use.situations):
+                    yield UsePhrase(obj.id, normalise(p), use.verb, use.human_part, rp, situation=True)
             for n in self.names[obj.id]:
                 yield UsePhrase(obj.id, f"the {n}", None, h, r)
 
@@ -174,7 +179,7 @@ class Lexicon:
     def _cue_words(self, object_id: str) -> frozenset[str]:
         """Stems of the content words of an object's names and use phrases ("hair" for the
         hair brush, "screw" for the screwdriver's "take the screw out")."""
-        texts = [p.text for p in self.phrases if p.object == object_id]
+        texts = [p.text for p in self.phrases if p.object == object_id and not p.situation]
         return frozenset(content_stems(" ".join(texts)))
 
     @property
@@ -264,7 +269,7 @@ class Lexicon:
         if pattern is None:
             alternation = "|".join(re.escape(normalise(p)) for p in sorted(parts, key=len, reverse=True))
             pattern = re.compile(
-                rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at|a?round|(?:i'll|i will) take)\s+"
+                rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at|a?round|(?:i'll|i will) take|(?:up\s+)?near|close to)\s+"
                 rf"(?:it\s+(?:by|a?round)\s+)?(?:the|its|it's)\s+({alternation})\b"
             )
             self._part_re[object_id] = pattern

@@ -48,7 +48,7 @@ class PhraseBank:
     def from_lexicon(cls, lexicon: Lexicon, known: Callable[[str], bool] | None = None) -> "PhraseBank":
         """Phrases of the catalogue; with `known`, drop phrases holding a word the recogniser lacks."""
         names = sorted({n for ns in lexicon.names.values() for n in ns})
-        uses = sorted({p.text for p in lexicon.phrases if p.use is not None})
+        uses = sorted({p.text for p in lexicon.phrases if p.use is not None and not p.situation})
         bank = cls(tuple(names), tuple(uses))
         return bank.restricted(known) if known else bank
 
@@ -66,7 +66,7 @@ class PhraseBank:
             else:
                 spec = lexicon.catalogue[oid]
                 names.update(n for n in ns if n in {oid.replace("_", " "), spec.name.lower()})
-        uses = sorted({p.text for p in lexicon.phrases if p.use is not None and p.object in on_table})
+        uses = sorted({p.text for p in lexicon.phrases if p.use is not None and not p.situation and p.object in on_table})
         bank = cls(tuple(sorted(names)), tuple(uses))
         return bank.restricted(known) if known else bank
 

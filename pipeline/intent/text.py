@@ -14,6 +14,8 @@ from dataclasses import dataclass, replace
 FILLERS = frozenset({"um", "umm", "uh", "uhh", "uhm", "er", "erm", "ehm", "hmm", "hm", "mm", "ah", "eh", "oh"})
 #: Multi-word fillers removed wherever they occur.
 FILLER_PHRASES = ("you know", "kind of", "sort of", "or something")
+#: Ways of addressing the robot or anyone ("love", "mate"): said at a comma or the end, they say nothing.
+VOCATIVES = frozenset("love dear mate pal buddy darling sweetheart pet hun honey chief boss bud bro dude ta cheers thanks".split())
 #: A clause starting after one of these replaces what came before (the earlier mentions are ruled out).
 CORRECTION_MARKERS = ("no wait", "sorry i mean", "i mean", "sorry", "actually", "no no", "wait", "oops", "rather")
 #: Words that open a negated span ("not the knife", "don't want the mug").
@@ -105,6 +107,9 @@ def remove_disfluencies(text: str) -> tuple[str, bool]:
         if tok == "," and (prev == "," or not out):
             continue
         out.append(tok)
+    # "love", "mate", "dear" between commas or at the end
+    out = [t for i, t in enumerate(out)
+           if not (t in VOCATIVES and (i + 1 == len(out) or out[i + 1] == ",") and (i == 0 or out[i - 1] in {",", "please", "it"} or i + 1 == len(out)))]
     # "the , the mug" -> "the mug" (a repeat across a filler that was removed);
     # "not the not the wrench" -> "not the wrench"
     joined = " ".join(out)

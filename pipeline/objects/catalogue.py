@@ -137,6 +137,9 @@ class UseSpec(_Strict):
 
     verb: str
     phrases: tuple[str, ...] = Field(min_length=1)
+    #: situations that call for the use, said without naming it ("the onion for the soup
+    #: is still whole"); matched like phrases, but not used as word cues or verbs
+    situations: tuple[str, ...] = ()
     human_part: str
     robot_part: str | None = None
     shared_with: tuple[str, ...] = ()  # the other objects that serve it (from a shared use)

@@ -10,12 +10,15 @@ parts:
 uses:
   - verb: play
     phrases: [play a game, play video games, game, play with my friends, pause the game, play this level, play on the console, finish this level, beat the boss, unpause the game, play online, have a go on the game, play fifa, play minecraft, play mario kart, play a racing game]
+    situations: [this dungeon has me stuck, my mates are waiting for me in the lobby, the squad needs a fourth player, we need a second player for co op, i want to grind some levels tonight, let's have a round of fortnite, the tournament starts in five minutes, fancy a quick match, let's carry on with my save file]
     human_part: grips
   - verb: control
     phrases: [steer the car in the game, control the drone, move the character, fly the plane in the game, aim in the game, drive the car in the game]
+    situations: [the character keeps running into walls, the kart needs steering round the track, look around in the game world, jump over the gap in the level, fly the spaceship through the asteroids, the player needs to dodge the attacks, line up the shot in the shooter]
     human_part: grips
   - verb: pair
     phrases: [pair the controller, sync the controller, connect it to the console, press the pairing button, charge the controller, turn the controller on, connect it by bluetooth, plug the controller in to charge]
+    situations: [the console won't recognise it, it keeps disconnecting mid game, it's not showing up in bluetooth, the player two slot isn't connecting, it ran out of charge mid match, the rumble stopped and it's gone dead, set it up with the new console]
     human_part: body
 looks: [plastic, curved, wireless, ergonomic]
 mesh:

@@ -10,24 +10,31 @@ parts:
 uses:
   - verb: write
     phrases: [write a note, write on the whiteboard, take notes, jot something down, write my name on it, make a sign, write on the board, write a shopping list, write down a phone number, leave a note, write a list]
+    situations: [the meeting room board is blank, let me get that address down quickly, the banner needs big bold letters, the lost cat poster needs words on it, scribble it down before i forget]
     human_part: barrel
   - verb: draw
     phrases: [draw a picture, draw a line, sketch something, colour this in, doodle, draw a diagram, draw on the whiteboard, colour in the picture, draw a map, trace the outline]
+    situations: [the colouring book is still blank, draw up the plan for the team, draw a moustache on the balloon]
     human_part: barrel
   - verb: label
     phrases: [label the box, mark this spot, highlight the text, mark which is which, label the jars, label the folders, put my name on my lunchbox, label the freezer bags]
+    situations: [the moving boxes all look the same, i can't tell the spice tins apart, write names in the school jumpers, the leftovers in the freezer are a mystery, the seedlings all look identical, the football needs my initials on it]
     human_part: barrel
   - verb: mark
     phrases: [mark the spot, mark where to drill, mark the wood, mark the measurement, mark a line on the wall]
+    situations: [put a little cross on the wall]
     human_part: barrel
   - verb: sign
     phrases: [sign this, sign the form, sign my name, sign the card]
+    situations: [the fan wants an autograph, everyone wants to sign my plaster cast]
     human_part: barrel
   - verb: highlight
     phrases: [highlight my notes, highlight the key points]
+    situations: [the revision notes are a wall of text, the important bits of the contract need to stand out, pick out the key dates in the timetable]
     human_part: barrel
   - verb: tick
     phrases: [tick the boxes, tick things off the list, circle the date on the calendar]
+    situations: [cross off what we've done, mark off the bingo numbers, circle the answers on the quiz sheet]
     human_part: barrel
 looks: [plastic, thin, cylindrical, felt, permanent]
 mesh:

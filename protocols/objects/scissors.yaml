@@ -10,15 +10,19 @@ parts:
 uses:
   - verb: cut
     phrases: [cut paper, cut a ribbon, cut this out, cut out a coupon, cut some fabric, give a haircut, cut my hair, cut the flowers, cut the wrapping paper, cut out shapes, cut the thread, cut pictures out of a magazine, make my fringe shorter, cut out the pattern, cut a piece of paper, cut the photo to size, give the kids a haircut, cut the paper in half]
+    situations: [this photo is too big for the frame, clip the recipe out of the newspaper, my fringe is in my eyes, my hair is getting too long at the back, the flower stems are too long for the vase, the sewing pattern is still on the big sheet, the curtain fabric is too long for the window, the ends of my hair are all split]
     human_part: handles
   - verb: trim
     phrases: [trim, trim the thread, trim the edges, snip the tag off, cut the label off my shirt, trim my beard, trim my moustache]
+    situations: [there's a loose thread hanging off my sleeve, the price tag is still on the new jumper, the tag in my collar is scratching my neck, my beard is looking scraggly, my eyebrows are getting a bit wild, give me a quick snip round the ears]
     human_part: handles
   - verb: wrap
     phrases: [wrap a present, wrap the birthday gift]
+    situations: [this sheet is far too big for the gift, the ribbon on the present needs curling, the christmas presents aren't done up yet]
     human_part: handles
   - verb: craft
     phrases: [make a collage, make paper snowflakes]
+    situations: [the kids want to make paper chains, the scrapbook pages still need pictures, cut out stars for the classroom display, the kids' worksheet has shapes to cut out, make a paper crown for the party, the felt needs shapes for the puppet]
     human_part: handles
 looks: [metal, steel, plastic, sharp, pointy, pointed]
 mesh:
