@@ -629,3 +629,10 @@ def test_a_named_objects_part_is_not_read_from_its_situations(grounder):
     # "it's" opens one of the controller's pairing situations; the grips are still the part held
     it = grounder.ground("Chuck us the joystick, it's my turn.", ["flashlight", "bottle", "controller"])
     assert (it.object, it.human_region) == ("controller", "grips")
+
+
+def test_a_thing_the_participant_already_holds_is_not_asked_for(grounder):
+    it = grounder.ground("Spatula in my right hand please, I've got the pan in my left.", ["pan", "bottle", "spatula"])
+    assert (it.object, it.hand, it.ambiguous) == ("spatula", "right", False)
+    it = grounder.ground("Screwdriver please, I'll grab it by the metal shaft.", ["drill", "marker", "screwdriver"])
+    assert (it.object, it.human_region) == ("screwdriver", "shaft")

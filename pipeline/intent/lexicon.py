@@ -65,6 +65,11 @@ _LOCATIVE = re.compile(
     r"\b(?:in|into|on|onto|inside|of|to|under|by|beside|behind|near|next to|in front of)\s+"
     r"(?:(?:the|a|an|my|your|this|that)\s+)?$"
 )
+#: Right before a name, these say the participant already has it ("I've got the pan in my
+#: left"): it is not what is asked for.
+_ALREADY_HELD = re.compile(
+    r"\b(?:i've got|i have got|i've already got|i'm holding|i am holding|i'm already holding)\s+(?:the|my|a|an)\s+$"
+)
 #: After a thing's name, a clause that says something about it ("the nail for the frame is
 #: only halfway in", "the drill bit's too big"): a statement, not a request for the thing.
 _STATEMENT_AFTER = re.compile(
@@ -218,8 +223,9 @@ class Lexicon:
                 continue
             phrase = m.group(1)
             where = _LOCATIVE.search(text[: m.start()])
+            held = _ALREADY_HELD.search(text[: m.start()]) is not None
             for oid in self._owners[phrase]:
-                out.append(Mention(oid, phrase, m.start(), located=self._is_place(where, text, oid)))
+                out.append(Mention(oid, phrase, m.start(), located=held or self._is_place(where, text, oid)))
             # the head noun of other names: "brush" also names the tooth brush
             if " " not in phrase:
                 for oid, names in self.names.items():
@@ -270,7 +276,7 @@ class Lexicon:
             alternation = "|".join(re.escape(normalise(p)) for p in sorted(parts, key=len, reverse=True))
             pattern = re.compile(
                 rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at|a?round|(?:i'll|i will) take|(?:up\s+)?near|close to)\s+"
-                rf"(?:it\s+(?:by|a?round)\s+)?(?:the|its|it's)\s+({alternation})\b"
+                rf"(?:it\s+(?:by|a?round)\s+)?(?:the|its|it's)\s+(?:(?:metal|plastic|rubber|wooden|bottom|top|long|short|middle|thick|thin)\s+)?({alternation})\b"
             )
             self._part_re[object_id] = pattern
         m = pattern.search(text)
