@@ -42,5 +42,6 @@ def test_the_blind_sets_are_the_size_the_figures_are_reported_on(rows):
     for split, (unambiguous, ambiguous) in {"heldout7": (120, 40), "heldout8": (120, 40), "heldout9": (150, 50),
                                             "heldout14": (150, 50), "heldout16": (150, 50),
                                             "heldout17": (150, 50), "heldout18": (150, 50),
-                                            "heldout19": (150, 50), "heldout20": (150, 50)}.items():
+                                            "heldout19": (150, 50), "heldout20": (150, 50),
+                                            "heldout21": (150, 50), "heldout22": (150, 50)}.items():
         assert (per[(split, False)], per[(split, True)]) == (unambiguous, ambiguous), split
