@@ -636,3 +636,9 @@ def test_a_thing_the_participant_already_holds_is_not_asked_for(grounder):
     assert (it.object, it.hand, it.ambiguous) == ("spatula", "right", False)
     it = grounder.ground("Screwdriver please, I'll grab it by the metal shaft.", ["drill", "marker", "screwdriver"])
     assert (it.object, it.human_region) == ("screwdriver", "shaft")
+
+
+def test_a_preposition_left_stranded_asks_for_the_one_vessel(grounder):
+    it = grounder.ground("I've got the burgers ready to fry but nothing to put them in on the hob.",
+                         ["spatula", "knife", "pan"])
+    assert (it.object, it.ambiguous) == ("pan", False)

@@ -692,7 +692,12 @@ _BEFORE_VERB = frozenset("to i'll i we and please just gonna wanna gotta need ha
 _NEXT_ACTION = re.compile(r"\s(?:and then|and|then)\s")
 
 #: A request that ends on where things go: "the thing you cook eggs in", "what I drink from".
-_INSIDE = re.compile(r"\b(?:in|into|out of|from)(?: it)?$")
+_INSIDE = re.compile(
+    r"\b(?:in|into|out of|from)(?: it)?$"
+    # or a preposition left stranded mid-sentence: "nothing to put them in on the hob"
+    r"|\b(?:put|pour|cook|fry|keep|carry|store|heat|warm)\s+(?:\w+\s+){0,3}?(?:in|into)\b"
+    r"(?!\s+(?:the|a|an|my|your|this|that|these|those|some|it|them|here|there)\b)"
+)
 
 
 def _remove_names(lexicon: Lexicon, text: str, objects: Sequence[str]) -> str:

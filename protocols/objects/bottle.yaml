@@ -10,7 +10,7 @@ parts:
 uses:
   - verb: drink
     phrases: [drink from the bottle, take a swig from the bottle, have a sip from the bottle, drink straight from the bottle, have a swig]
-    situations: [have a glug, take a gulp between sets, squirt some into my mouth mid ride, i'm gasping after my workout]
+    situations: [have a glug, take a gulp between sets, squirt some into my mouth mid ride]
     human_part: body
   - verb: pour
     phrases: [pour a glass, fill my glass]
@@ -22,7 +22,7 @@ uses:
     human_part: neck
   - verb: carry
     phrases: [refill the bottle, take water on a hike, keep water with me, stay hydrated, fill up the bottle, go for a run, take it to the gym, fill it up to take with me, take it on a bushwalk, take water to work, pack some water in my bag, take it on the bike ride, refill it at the tap, take some water to school, seal it and put it in my bag, chuck it in my backpack]
-    situations: [i'm heading out on a long hike tomorrow, it's a scorcher and i'm walking the dog, packing for a day at the beach, the kids need water for the school trip, i've got football practice after work, the marathon starts in an hour, i'm going camping in the outback, a long road trip with no services for miles, top it up at the drinking fountain, i'm off to my spin class, i'll be sweating on the treadmill]
+    situations: [i'm heading out on a long hike tomorrow, it's a scorcher and i'm walking the dog, packing for a day at the beach, the kids need water for the school trip, i've got football practice after work, the marathon starts in an hour, i'm going camping in the outback, a long road trip with no services for miles, top it up at the drinking fountain, i'm off to my spin class, i'll be sweating on the treadmill, water for the trail, i forgot my water for the gym, nothing to keep water in for the walk, water to take on the hike]
     human_part: body
 vessel: true
 looks: [plastic, metal, steel, aluminium, glass, clear, transparent, reusable, round, cylindrical, tall]

@@ -10,7 +10,7 @@ parts:
 uses:
   - verb: light
     phrases: [see in the dark, light up the cupboard, look under the bed, shine a light, read in the dark, find my way in the dark, it is too dark to see, light this up, look inside the cupboard, the power is out, there is a power cut, the lights went out, go up into the loft, somewhere with no light, light the way, walk outside at night, find the keyhole in the dark, look in the attic, go down to the cellar, go down to the basement, it's pitch black in here, light up the stairs, find something I dropped, see behind the desk, look behind the cooker, see into the back of the cupboard]
-    situations: [the shed has no light inside, i can't see a thing out here, the campsite is pitch black, walking home down the unlit lane, the back of the wardrobe is too dim, the fuse blew and everything's dark, it's dark inside the tent, the stairwell light won't come on, the kids want shadow puppets on the wall, it's gone really gloomy in here, read under the duvet after lights out, the whole street's blacked out]
+    situations: [the shed has no light inside, i can't see a thing out here, the campsite is pitch black, walking home down the unlit lane, the back of the wardrobe is too dim, the fuse blew and everything's dark, it's dark inside the tent, the stairwell light won't come on, the kids want shadow puppets on the wall, it's gone really gloomy in here, read under the duvet after lights out, the whole street's blacked out, i can't see a thing under here, i can't see what i'm doing down here]
     human_part: barrel
   - verb: search
     phrases: [find something under the sofa, look into the engine, check the fuse box, look for my keys in the dark, look under the car, look in the back of the cupboard, look down the drain]

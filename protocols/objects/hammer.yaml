@@ -24,6 +24,9 @@ uses:
     phrases: [tap it in gently, tap the picture hook in, tap the tacks in]
     situations: [the paving slab is rocking when i step on it, there's a tack sticking up in the stair runner]
     human_part: handle
+  - verb: whack
+    phrases: [whack it in, whack this out, whack the nail]
+    human_part: handle
   - verb: bang
     phrases: [bang the nail in, bang it into place, strike the chisel]
     situations: [the chisel won't cut without a few blows, belt it in]

@@ -10,11 +10,11 @@ parts:
 uses:
   - verb: write
     phrases: [write a note, write on the whiteboard, take notes, jot something down, write my name on it, make a sign, write on the board, write a shopping list, write down a phone number, leave a note, write a list]
-    situations: [the meeting room board is blank, let me get that address down quickly, the banner needs big bold letters, the lost cat poster needs words on it, scribble it down before i forget]
+    situations: [the meeting room board is blank, let me get that address down quickly, the banner needs big bold letters, the lost cat poster needs words on it, scribble it down before i forget, scribble a note on the box, nothing to write with, write on the cardboard]
     human_part: barrel
   - verb: draw
     phrases: [draw a picture, draw a line, sketch something, colour this in, doodle, draw a diagram, draw on the whiteboard, colour in the picture, draw a map, trace the outline]
-    situations: [the colouring book is still blank, draw up the plan for the team, draw a moustache on the balloon]
+    situations: [the colouring book is still blank, draw up the plan for the team, draw a moustache on the balloon, nothing to draw with]
     human_part: barrel
   - verb: label
     phrases: [label the box, mark this spot, highlight the text, mark which is which, label the jars, label the folders, put my name on my lunchbox, label the freezer bags]

@@ -22,7 +22,7 @@ uses:
     human_part: handle
   - verb: turn
     phrases: [turn the nut, turn a hex nut, fit it over the nut, turn the bolt, fit it over the bolt]
-    situations: [the washing machine feet need levelling, the hex head won't budge with my fingers, give the nut a quarter turn, the isolation valve under the sink won't shut off]
+    situations: [the washing machine feet need levelling, the hex head won't budge with my fingers, give the nut a quarter turn, the isolation valve under the sink won't shut off, it takes a fifteen mil, it's a ten mil nut, what size spanner does it take]
     human_part: handle
 looks: [metal, steel, chrome, heavy, adjustable]
 mesh:
