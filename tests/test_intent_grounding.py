@@ -642,3 +642,16 @@ def test_a_preposition_left_stranded_asks_for_the_one_vessel(grounder):
     it = grounder.ground("I've got the burgers ready to fry but nothing to put them in on the hob.",
                          ["spatula", "knife", "pan"])
     assert (it.object, it.ambiguous) == ("pan", False)
+
+
+def test_a_correction_of_the_part_held_keeps_the_object(grounder):
+    it = grounder.ground("Give me the wrench by the handle, or, um, actually I'll take it by the head.",
+                         ["pliers", "wrench", "drill"])
+    assert (it.object, it.human_region, it.ambiguous) == ("wrench", "head", False)
+
+
+def test_help_me_is_a_carrier_so_a_bare_activity_still_asks(grounder):
+    it = grounder.ground("Can you help me fix this?", ["screwdriver", "wrench", "marker"])
+    assert it.ambiguous and set(it.candidates) == {"screwdriver", "wrench"}
+    it = grounder.ground("Where's the comb? Pass it to me.", ["hairbrush", "toothbrush", "mug"])
+    assert it.ambiguous and it.object is None  # a comb is not a hairbrush

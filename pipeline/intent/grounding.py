@@ -85,7 +85,7 @@ _CARRIER = re.compile(
     r"|i(?:'d| would) like(?: to)?|i want(?: to)?|i need(?: to)?|i have to|i'm going to|i am going to"
     r"|give me|pass me|hand me|bring me|get me|pass|hand|give|may i have|let me|let's|please|just"
     r"|(?:i\s+)?(?:gotta|gonna|wanna|got to|have got to|need to|want to)|i've got to|i'll have to|i'll need to|time to"
-    r"|(?:stick|pop|put|place|drop|bung|slap) it(?: in| into| here| there)?|(?:i'm|i am|we're|we are)(?= \w+ing\b)"
+    r"|(?:(?:can|could|would) you )?help me|(?:stick|pop|put|place|drop|bung|slap) it(?: in| into| here| there)?|(?:i'm|i am|we're|we are)(?= \w+ing\b)"
     r"|(?:grab|chuck|toss|fetch|pass|give|hand|get|bring) (?:me|us)|(?:can|could|may) i borrow|lend me"
     r")\b\s*"
 )
@@ -506,6 +506,11 @@ class EmbeddedGrounder:
         if (len(clean.corrected) >= 2 and not self.lexicon.mentions(clean.positive)
                 and self.lexicon.mentions(clean.corrected[-1])):
             clean = clean.with_correction_kept()  # corrected to a name, then went on talking
+        elif (clean.corrected and not _remove_holding(clean.positive, keep_empty=True)
+              and (said := self.lexicon.mentions(clean.corrected[-1]))):
+            # only the part held was corrected ("the wrench by the handle, or, um, actually
+            # I'll take it by the head"): the name stands, the new part wins
+            clean = clean.with_correction_kept(" ".join(dict.fromkeys(m.phrase for m in said)))
         hand: Side = clean.hand or default_hand  # type: ignore[assignment]
 
         excluded = self._ruled_out(clean, scene_ids)
@@ -657,10 +662,11 @@ _HOLDING = re.compile(
 )
 
 
-def _remove_holding(text: str) -> str:
-    """The request without the words that say which part the participant will hold."""
-    out = _HOLDING.sub(" ", text)
-    return re.sub(r"\s+", " ", out).strip() or text
+def _remove_holding(text: str, keep_empty: bool = False) -> str:
+    """The request without the words that say which part the participant will hold
+    (the text itself if nothing else is left, unless `keep_empty`)."""
+    out = re.sub(r"\s+", " ", _HOLDING.sub(" ", text)).strip()
+    return out if out or keep_empty else text
 
 
 def _remove_places(text: str, mentions: Sequence) -> str:

@@ -148,7 +148,7 @@ class Lexicon:
             re.compile(
                 r"^(?:(?:do you have|have you got|you got|is there|are there|got|any|where is|where's|where are)\s+)?"
                 r"(?:(?:the|a|an|my|your|some|any|that|this|those|these)\s+(?:pair of\s+)?(?:(?!(?:one|thing|for|with|to|of)\b)\w+\s+){0,2})?"
-                rf"({alternation})(?:s|es)?(?:\s+(?:so|to|for|because|and|can|could|may|please)\b.*)?$"
+                rf"({alternation})(?:s|es)?(?:\s+(?:so|to|for|because|and|can|could|may|please|pass|give|hand|bring)\b.*)?$"
             )
             if others else None
         )

@@ -43,15 +43,16 @@ class CleanRequest:
     disfluent: bool  # fillers, repeats or a self-correction were removed
     corrected: tuple[str, ...] = ()  # the clauses a self-correction dropped, in order (also in `negative`)
 
-    def with_correction_kept(self) -> "CleanRequest":
+    def with_correction_kept(self, kept: str | None = None) -> "CleanRequest":
         """The same request keeping the last dropped clause as wanted: for "the scissors, no,
         the knife, sorry, I'm cutting cheese" the knife was the correction and the speaker
-        went on talking, so the knife is wanted with the rest."""
+        went on talking, so the knife is wanted with the rest. `kept`: only this much of
+        it (the name, when only the part held was corrected)."""
         last = self.corrected[-1]
         negative = list(self.negative)
         negative.remove(last)
-        return replace(self, positive=f"{last} {self.positive}".strip(), negative=tuple(negative),
-                       corrected=self.corrected[:-1])
+        return replace(self, positive=f"{kept if kept is not None else last} {self.positive}".strip(),
+                       negative=tuple(negative), corrected=self.corrected[:-1])
 
 
 #: Contractions as a recogniser writes them, without the apostrophe ("i dont want the knife").
