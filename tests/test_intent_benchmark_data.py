@@ -44,5 +44,6 @@ def test_the_blind_sets_are_the_size_the_figures_are_reported_on(rows):
                                             "heldout17": (150, 50), "heldout18": (150, 50),
                                             "heldout19": (150, 50), "heldout20": (150, 50),
                                             "heldout21": (150, 50), "heldout22": (150, 50),
-                                            "heldout23": (150, 50), "heldout24": (150, 50)}.items():
+                                            "heldout23": (150, 50), "heldout24": (150, 50),
+                                            "heldout25": (150, 50), "heldout26": (150, 50)}.items():
         assert (per[(split, False)], per[(split, True)]) == (unambiguous, ambiguous), split
