@@ -216,13 +216,15 @@ def select_grasp(
     )
 
 
-def _records(grasps: GraspSet, metrics: GeometricMetrics, arr: SelectionArrays) -> tuple[CandidateMetrics, ...]:
+def _records(grasps: GraspSet, metrics: GeometricMetrics, arr: SelectionArrays,
+             reason_names: tuple[str, ...] = REJECTION_REASONS) -> tuple[CandidateMetrics, ...]:
+    """Candidate records; `reason_names` names the columns of `arr.reasons` (a baseline adds its own)."""
     labels = metrics.labels
     names = metrics.region_names
     part_hit = [labels[i] if i >= 0 else None for i in metrics.part_hit.tolist()]
     x_int = [tuple(p) if ok else None for p, ok in zip(metrics.x_int.tolist(), metrics.ray_hit.tolist())]
     fingers = [tuple(n for n, f in zip(names, row) if f) for row in metrics.finger_regions.tolist()]
-    reasons = [tuple(r for r, f in zip(REJECTION_REASONS, row) if f) for row in arr.reasons.tolist()]
+    reasons = [tuple(r for r, f in zip(reason_names, row) if f) for row in arr.reasons.tolist()]
     T = grasps.T.tolist()
     return tuple(
         CandidateMetrics(*row)
