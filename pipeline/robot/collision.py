@@ -250,6 +250,14 @@ class CollisionScene:
         self._hand_vols = [box, arm]
         self._hand_objs = [box.obj, arm.obj]
 
+    def set_hand_boxes(self, boxes) -> None:
+        """The receiver as a list of world boxes `(T_world_box 4x4, full extents (3,))` instead of a
+        HandVolume (recorded trials that describe the hand by its palm and finger boxes)."""
+        self.hand = None
+        self._pair_cache = {}
+        self._hand_vols = [_StaticBox(np.asarray(T, float), np.asarray(ext, float)) for T, ext in boxes]
+        self._hand_objs = [b.obj for b in self._hand_vols]
+
     def add_box(self, name: str, box_min, box_max) -> None:
         """A fixed obstacle (world box) for the arm and gripper; the held object may rest on it."""
         lo, hi = np.asarray(box_min, float), np.asarray(box_max, float)
@@ -353,7 +361,8 @@ class CollisionScene:
         if held:
             pairs.append(("held_object", "forearm", None, "held_object-forearm"))
         if self._hand_vols:
-            names = ("hand", "receiver_forearm")
+            names = ("hand", "receiver_forearm") if self.hand is not None else tuple(
+                f"hand_box{i}" for i in range(len(self._hand_vols)))
             # the held object is meant to reach the hand: it may not touch it before the
             # final approach, but the clearance rule is for the robot itself
             if held and not object_may_touch_hand:
