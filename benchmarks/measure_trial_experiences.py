@@ -47,23 +47,34 @@ def region_shares(catalogue, rng: np.random.Generator, n: int = 200) -> dict[str
 
 
 def grasp_stage(catalogue, shares) -> list[dict]:
+    """Every condition's selection; where the condition's hand prior is `object`, the hand is
+    predicted on each part in turn (weighted equally, the prior's uniform draw)."""
     from pipeline.grasp import plan_grasp
+    from pipeline.grasp.candidates import object_candidates
+    from pipeline.hand.predictor import DEFAULT_PREDICTOR
+    from pipeline.hand.prior import default_hand_prior
+    from pipeline.records import Constraints
     from study.simulated.experience import region_covered
 
     rows = []
     for oid, regions in shares.items():
         spec = catalogue[oid]
+        geometry = object_candidates(spec).geometry
         for region, weight in regions.items():
             for side in ("left", "right"):
                 for mode in CONDITIONS:
-                    sel = plan_grasp(spec, human_region=region, side=side, mode=mode).selection
-                    m = sel.selected
-                    rows.append({
-                        "object": oid, "region": region, "side": side, "condition": mode,
-                        "weight": weight / 2, "success": m is not None,
-                        "covered": None if m is None else region_covered(m),
-                        "clearance_m": None if m is None else float(m.distance_m),
-                    })
+                    prior = default_hand_prior(Constraints.for_condition(mode).region_awareness)
+                    hand_parts = (region,) if prior == "intent" else spec.parts
+                    for part in hand_parts:
+                        hand = None if part == region else DEFAULT_PREDICTOR.predict(geometry, (part,), side).pose
+                        sel = plan_grasp(spec, human_region=region, side=side, mode=mode, hand=hand).selection
+                        m = sel.selected
+                        rows.append({
+                            "object": oid, "region": region, "side": side, "condition": mode, "hand_region": part,
+                            "weight": weight / 2 / len(hand_parts), "success": m is not None,
+                            "covered": None if m is None else region_covered(m),
+                            "clearance_m": None if m is None else float(m.distance_m),
+                        })
     return rows
 
 

@@ -232,12 +232,14 @@ def deliver_object(lab, catalogue, object_id: str, keypoints, condition: str = "
     what `handover deliver` and the robot benchmarks run. Returns (TrialResult, the chain)."""
     from pipeline.delivery import DeliveryOptions
     from pipeline.handover import Handover, TrialSpec
+    from pipeline.hand.prior import default_hand_prior
     from pipeline.records import Constraints
 
     chain = Handover(lab, None, GivenKeypoints(keypoints), executor or SimExecutor(), catalogue,
                      delivery_options=delivery_options or DeliveryOptions())
-    spec = TrialSpec((object_id,), (slot,), condition, Constraints.for_condition(condition), seed=seed,
-                     default_hand=keypoints.side)
+    constraints = Constraints.for_condition(condition)
+    spec = TrialSpec((object_id,), (slot,), condition, constraints, seed=seed, default_hand=keypoints.side,
+                     hand_prior=default_hand_prior(constraints.region_awareness))
     return chain.run(spec, intent=object_intent(catalogue[object_id], side=keypoints.side)), chain
 
 

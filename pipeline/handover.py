@@ -46,6 +46,7 @@ class TrialSpec:
     seed: int = 0
     default_hand: Side = "right"
     max_clarifications: int = 2
+    hand_prior: str = "intent"  # the part the hand is predicted on (pipeline.hand.prior)
 
     def __post_init__(self) -> None:
         if len(self.scene) != len(self.slots):
@@ -253,6 +254,7 @@ class Handover:
             self.lab, object_spec, human_region=region, side=kp.side, condition=spec.condition,
             constraints=spec.constraints, policy=spec.policy, seed=spec.seed, T_world_object_pick=T_pick,
             delivery_pose=pose, scene=make_scene(self.lab), vertices=vertices, faces=faces,
+            hand_prior=spec.hand_prior,
         )
         timings["grasp"] = time.perf_counter() - t0
         state["grasp"] = choice

@@ -9,11 +9,15 @@ title: Intent-aware robot-to-human handover (within-subjects ablation study)
 # The four conditions of Table I: which grasp-selection criteria are on, and what the
 # grasp stage picks among the remaining candidates once avoidance is off (`policy`:
 # quality = the sampler's ranking, random = seeded, first = input order).
+# `hand_prior`: the part the receiving hand is predicted on. Without usage-region
+# awareness the hand predictor is not told the usage either (the paper's Text2HOI is
+# conditioned on the intent's usage clause), so it predicts the hand on a seeded part
+# of the object (`object`); with it, on the part the intent names (`intent`).
 conditions:
-  - {name: FS, label: Full strategy, region_awareness: true, collision_avoidance: true, policy: quality}
-  - {name: A1, label: Without usage-region awareness, region_awareness: false, collision_avoidance: true, policy: quality}
-  - {name: A2, label: Without hand-gripper collision avoidance, region_awareness: true, collision_avoidance: false, policy: quality}
-  - {name: A3, label: Without either, region_awareness: false, collision_avoidance: false, policy: quality}
+  - {name: FS, label: Full strategy, region_awareness: true, collision_avoidance: true, policy: quality, hand_prior: intent}
+  - {name: A1, label: Without usage-region awareness, region_awareness: false, collision_avoidance: true, policy: quality, hand_prior: object}
+  - {name: A2, label: Without hand-gripper collision avoidance, region_awareness: true, collision_avoidance: false, policy: quality, hand_prior: intent}
+  - {name: A3, label: Without either, region_awareness: false, collision_avoidance: false, policy: quality, hand_prior: object}
 
 trials_per_condition: 5          # five handovers per block, one block per condition
 objects: all                     # every object of the catalogue (protocols/objects/), or a list of ids

@@ -35,6 +35,16 @@ class ConditionSpec(_Strict):
     collision_avoidance: bool
     reachability: bool = True
     policy: Literal["quality", "random", "first"] = "quality"
+    # the part the receiving hand is predicted on: the intent's region, or (no usage
+    # information at all) a seeded part of the object; see pipeline/hand/prior.py.
+    # Unset: `intent` with usage-region awareness, `object` without.
+    hand_prior: Literal["intent", "object"] | None = None
+
+    @property
+    def receiving_hand_prior(self) -> str:
+        from pipeline.hand.prior import default_hand_prior
+
+        return self.hand_prior or default_hand_prior(self.region_awareness)
 
     @property
     def constraints(self) -> Constraints:

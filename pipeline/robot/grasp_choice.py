@@ -51,6 +51,8 @@ class GraspChoice:
     reach_time_s: float
     selection_time_s: float
     candidates_time_s: float
+    hand_prior: str = "intent"
+    hand_region: str | None = None  # the part the hand was predicted on (None: the human region)
 
     @property
     def usage_region_covered(self) -> bool | None:
@@ -79,15 +81,27 @@ def choose_grasp(
     scene,
     vertices: np.ndarray,
     faces: np.ndarray,
+    hand_prior: str = "intent",
 ) -> GraspChoice:
-    """Select the grasp for one handover; `scene` is the lab's collision scene for the IK checks."""
+    """Select the grasp for one handover; `scene` is the lab's collision scene for the IK checks.
+
+    `hand_prior` says which part the receiving hand is predicted on (`pipeline.hand.prior`):
+    the human region, or, for a condition without usage-region awareness, a seeded part.
+    """
     from pipeline.grasp import SelectionOptions, plan_grasp, select_grasp
+    from pipeline.grasp.candidates import object_candidates
+    from pipeline.hand.predictor import DEFAULT_PREDICTOR
+    from pipeline.hand.prior import hand_region_for
     from pipeline.robot.reach import ReachChecker, from_below, reachable_selection
 
     options = SelectionOptions(policy=policy, seed=seed, max_opening_m=lab.gripper.max_opening_m)
     t0 = time.perf_counter()
+    hand_region = hand_region_for(hand_prior, spec.parts, human_region, seed)
+    given_hand = None
+    if hand_region != human_region:
+        given_hand = DEFAULT_PREDICTOR.predict(object_candidates(spec).geometry, (hand_region,), side).pose
     gp = plan_grasp(spec, human_region=human_region, side=side, mode=condition, constraints=constraints,
-                    options=options)
+                    options=options, hand=given_hand)
     candidates_s = time.perf_counter() - t0
     hand = gp.selection.hand
     checker = ReachChecker(lab, scene, vertices, faces, T_world_object_pick, delivery_pose, hand)
@@ -121,6 +135,7 @@ def choose_grasp(
         rejection_counts=dict(sel.rejection_counts), unreachable=tuple((str(a), str(b)) for a, b in dropped),
         n_from_below=int(below.sum()), reach_checks=checker.checked, reach_time_s=checker.time_s,
         selection_time_s=selection_s - checker.time_s, candidates_time_s=candidates_s,
+        hand_prior=hand_prior, hand_region=hand_region,
     )
 
 

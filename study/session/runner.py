@@ -253,7 +253,7 @@ class SessionRunner:
         cond = self.protocol.condition(row.condition)
         spec = TrialSpec(scene=tuple(row.scene), slots=tuple(row.slots), condition=row.condition,
                          constraints=cond.constraints, policy=cond.policy, seed=ctx.seed,
-                         default_hand=self.participant.receiving_hand)
+                         default_hand=self.participant.receiving_hand, hand_prior=cond.receiving_hand_prior)
         request = self.participant.request(ctx)
         text, audio = (request, None) if isinstance(request, str) else ("", self._store_audio(log, request))
         log.append("request_heard", {**where, "text": text, "audio": audio})
