@@ -8,7 +8,7 @@ before it moves on.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Literal, Protocol, Sequence
+from typing import Any, Callable, Literal, Protocol, Sequence, runtime_checkable
 
 from pipeline.intent.records import Side, Utterance
 from study.design import DesignRow
@@ -60,6 +60,25 @@ class RatingSession(Protocol):
     def answer(self, item_id: str) -> Answer:
         """The answer to one item, or WITHDRAW when the participant withdraws instead."""
         ...
+
+
+@dataclass(frozen=True)
+class FormRequest:
+    """One whole form for a `FormFiller`: its definition, its address token and how to store it."""
+
+    form: Any  # study.forms.forms.Form
+    token: str
+    store: Callable[[dict[str, Any]], str]  # logs checked answers (fsynced), returns the thank-you text
+    earlier: tuple[str, ...] = ()  # tokens of the participant's forms already stored
+
+
+@runtime_checkable
+class FormFiller(Protocol):
+    """A participant who answers consent, demographics and each block's questionnaires as whole
+    forms (the tablet page, `study.forms`) instead of question by question. The runner hands it
+    each form; `fill` returns once `request.store` has logged a valid submission."""
+
+    def fill(self, request: FormRequest) -> None: ...
 
 
 class Experimenter(Protocol):

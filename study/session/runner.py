@@ -16,7 +16,9 @@ from typing import Any, Callable
 from pipeline.handover import Handover, TrialResult, TrialSpec
 from pipeline.jsonable import to_jsonable
 from study.folder import StudyFolder, sha256_file
-from study.session.actors import DOES_NOT_FIT, WITHDRAW, Experimenter, Outcome, Participant, TrialContext
+from study.session.actors import (
+    DOES_NOT_FIT, WITHDRAW, Experimenter, FormFiller, Outcome, Participant, TrialContext,
+)
 from study.session.plan import Step, session_steps
 from study.session.state import SessionState, replay
 from study.store import EventLog, write_demographics
@@ -129,6 +131,11 @@ class SessionRunner:
     # ------------------------------------------------------------------ steps
     def _perform(self, log: EventLog, state: SessionState, step: Step) -> int:
         k = step.kind
+        if k in ("consent", "demographics", "questionnaire") and isinstance(self.participant, FormFiller):
+            from study.forms.steps import fill_step  # the tablet's whole forms (study.forms)
+
+            fill_step(self, log, state, step)
+            return 0
         if k == "consent":
             c = self.protocol.consent
             agreed = bool(self.participant.consent(c.text, c.statements))

@@ -50,6 +50,7 @@ class SessionState:
     withdrawn: str | None = None
     finished: bool = False
     paused: bool = False
+    forms: dict[str, str] = field(default_factory=dict)  # tablet form name -> its address token (form_opened)
     n_events: int = 0
 
     def trial(self, block: int, trial: int) -> TrialLog:
@@ -132,4 +133,6 @@ def replay(events: Iterable) -> SessionState:
             s.paused = True
         elif t == "unpause":
             s.paused = False
+        elif t == "form_opened":
+            s.forms[d["form"]] = d["token"]
     return s
