@@ -8,6 +8,7 @@ from study.commands import study as study_commands
 from study.commands import session as session_commands
 from study.commands import store as store_commands
 from study.commands import export as export_commands
+from study.commands import form as form_commands
 
 app = typer.Typer(
     name="handover",
@@ -50,7 +51,8 @@ def _root(
                             handlers=[RichHandler(console=err_console, show_path=False)], force=True)
 
 
-for _module in (study_commands, session_commands, store_commands, export_commands, analysis, paper, grasp, delivery, intent):
+for _module in (study_commands, session_commands, store_commands, export_commands, analysis, paper, grasp, delivery, intent,
+                form_commands):
     _module.register(app)
 
 
