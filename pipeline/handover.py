@@ -13,6 +13,7 @@ finishes, so a session log holds what happened even when a trial is cut short.
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Protocol, Sequence
@@ -22,6 +23,8 @@ import numpy as np
 from pipeline.clarify import clarifying_question, merge_clarified
 from pipeline.delivery import DeliveryOptions, DeliveryPose, DeliveryTarget, compute_delivery_pose, delivery_target
 from pipeline.errors import FailureKind, InputError, PipelineError
+from pipeline.evaluation.harness import evaluate_trial
+from pipeline.evaluation.records import TrialMetrics
 from pipeline.intent.records import Intent, Side, Utterance
 from pipeline.perception.keypoints import ReceiverKeypoints
 from pipeline.perception.plausibility import check_keypoints
@@ -97,6 +100,7 @@ class TrialResult:
     reasoning_s: float
     execution_s: float
     schema: str = TRIAL_SCHEMA
+    metrics: TrialMetrics | None = None  # the objective checks (pipeline.evaluation); None: no grasp was chosen
 
     @property
     def mode(self) -> str:
@@ -207,6 +211,7 @@ class Handover:
                 failure_stage=stage, failure=failure, failure_kind=kind, timings_s=dict(timings),
                 reasoning_s=reasoning, execution_s=0.0 if e is None else float(e.execution_time_s),
             )
+            res = dataclasses.replace(res, metrics=evaluate_trial(res, self.lab, self.catalogue))
             emit("result", res)
             return res
 
