@@ -50,12 +50,18 @@ class TrialSpec:
     default_hand: Side = "right"
     max_clarifications: int = 2
     hand_prior: str = "intent"  # the part the hand is predicted on (pipeline.hand.prior)
+    method: str | None = None  # a benchmark method by name (pipeline.methods); None: the condition as above
 
     def __post_init__(self) -> None:
         if len(self.scene) != len(self.slots):
             raise InputError(f"scene and slots differ in length ({len(self.scene)} objects, {len(self.slots)} slots)")
         if len(set(self.scene)) != len(self.scene):
             raise InputError(f"scene: an object appears twice ({', '.join(self.scene)})")
+        if self.method is not None:
+            from pipeline.methods import METHOD_NAMES
+
+            if self.method not in METHOD_NAMES:
+                raise InputError(f"method: unknown method {self.method!r}; expected one of {', '.join(METHOD_NAMES)}")
 
     def slot_of(self, object_id: str) -> str:
         return self.slots[self.scene.index(object_id)]
@@ -255,12 +261,23 @@ class Handover:
         slot = self.lab.slot(state["slot"])
         T_pick = resting_pose(vertices, faces, slot.xy, np.radians(slot.yaw_deg), surface_height(self.lab, slot))
         region = it.human_region if it.human_region in object_spec.parts else object_spec.human_part
-        choice = choose_grasp(
-            self.lab, object_spec, human_region=region, side=kp.side, condition=spec.condition,
-            constraints=spec.constraints, policy=spec.policy, seed=spec.seed, T_world_object_pick=T_pick,
-            delivery_pose=pose, scene=make_scene(self.lab), vertices=vertices, faces=faces,
-            hand_prior=spec.hand_prior,
-        )
+        if spec.method is not None:  # the method fixes constraints, hand and presentation
+            from pipeline.methods import choose_for_method
+
+            chosen = choose_for_method(
+                spec.method, self.lab, object_spec, human_region=region, side=kp.side, T_world_object_pick=T_pick,
+                delivery_pose=pose, scene=make_scene(self.lab), vertices=vertices, faces=faces, seed=spec.seed,
+                policy=spec.policy,
+            )
+            choice, pose = chosen.grasp, chosen.delivery
+            state["delivery"] = pose
+        else:
+            choice = choose_grasp(
+                self.lab, object_spec, human_region=region, side=kp.side, condition=spec.condition,
+                constraints=spec.constraints, policy=spec.policy, seed=spec.seed, T_world_object_pick=T_pick,
+                delivery_pose=pose, scene=make_scene(self.lab), vertices=vertices, faces=faces,
+                hand_prior=spec.hand_prior,
+            )
         timings["grasp"] = time.perf_counter() - t0
         state["grasp"] = choice
         emit("grasp", choice)
