@@ -114,3 +114,25 @@ def test_every_methods_choice_reruns_offline_and_gives_its_delivery_target(metho
         assert np.allclose(target.T_base_grasp, expected.T_base_grasp)
         if method != "handover-va":
             assert mc.delivery is ti.poses[side]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["handover-va", "contact-handover"])
+def test_the_trial_chain_runs_a_method_by_name(method):
+    from pipeline.backends import make_executor, make_intent_stage, make_receiver
+    from pipeline.errors import InputError
+    from pipeline.handover import Handover, TrialSpec
+
+    ti = trial_inputs()
+    chain = Handover(ti.lab, make_intent_stage("typed", "embedded"), make_receiver("simulated", ti.lab, seed=2),
+                     make_executor("sim", ti.lab), ti.catalogue)
+    spec = TrialSpec(("mug", "knife", "pan"), ("left", "centre", "right"), method,
+                     Constraints.for_condition("FS"), seed=1, method=method)
+    res = chain.run(spec, "I want to cut some bread")
+    assert res.object_id == "knife" and res.grasp.condition == method and res.grasp.policy == method
+    assert res.grasp.constraints.reachability is False
+    if res.target is not None:  # the recorded delivery pose is the one delivered to
+        again = delivery_target(res.delivery, res.grasp.hand, res.grasp.T_object_grasp, ti.lab.T_world_base())
+        assert np.allclose(again.T_world_grasp, res.target.T_world_grasp)
+    with pytest.raises(InputError, match="method: unknown method 'va'"):
+        TrialSpec(("mug",), ("left",), "x", Constraints.for_condition("FS"), method="va")
