@@ -3,7 +3,9 @@
 - `FS+reach`: the paper's full strategy with the robot's reachability check on (what the
   study chain runs in FS).
 - `FS`, `A1`, `A2`, `A3`: the paper's method and its ablations as published, reachability
-  off (`pipeline.grasp.select_grasp` with the condition's constraints, nothing masked).
+  off (`pipeline.grasp.select_grasp` with the condition's constraints, nothing masked); the
+  hand is predicted as the study's conditions predict it (`hand_prior`: A1 and A3 without
+  the usage, `pipeline.hand.prior`).
 - `fc-handover`, `handover-va`, `contact-handover`: re-implementations of the field's
   baselines (`pipeline.grasp.baselines`, each module names its source), reachability off
   as published.
@@ -39,15 +41,16 @@ class Method:
     reachability: bool
     source: str
     condition: str | None = None  # the paper's condition behind a paper method (FS, A1, A2, A3)
+    hand_prior: str = "intent"  # a paper method's hand prediction, as protocols/study.yaml has it
 
 
 _METHODS: tuple[Method, ...] = (
     Method("FS+reach", "Full strategy with the robot's reachability check", "paper", True,
            PAPER + "; reachability: this project's key-pose IK check (pipeline.robot.reach)", "FS"),
     Method("FS", "Full strategy as published (reachability off)", "paper", False, PAPER, "FS"),
-    Method("A1", "Without usage-region awareness (reachability off)", "paper", False, PAPER, "A1"),
+    Method("A1", "Without usage-region awareness (reachability off)", "paper", False, PAPER, "A1", "object"),
     Method("A2", "Without hand-gripper collision avoidance (reachability off)", "paper", False, PAPER, "A2"),
-    Method("A3", "Without either criterion (reachability off)", "paper", False, PAPER, "A3"),
+    Method("A3", "Without either criterion (reachability off)", "paper", False, PAPER, "A3", "object"),
     Method("fc-handover", "Grasp opposite the hand, 180 deg from its direction", "baseline", False,
            "Meng et al., fast and comfortable robot-to-human handover (refs. meng2022fast, meng2024fast of "
            "Intent-Handover, Sec. II); FC-Handover of R2HandoverSim, Table I"),
@@ -138,9 +141,9 @@ def choose_for_method(
         choice = choose_grasp(
             lab, spec, human_region=human_region, side=side, condition=m.name, constraints=constraints,
             policy=policy, seed=seed, T_world_object_pick=T_world_object_pick, delivery_pose=delivery_pose,
-            scene=scene, vertices=vertices, faces=faces,
+            scene=scene, vertices=vertices, faces=faces, hand_prior=m.hand_prior,
         )
-        return MethodChoice(m.name, choice, delivery_pose, getattr(choice, "hand_region", None) or human_region)
+        return MethodChoice(m.name, choice, delivery_pose, choice.hand_region or human_region)
     return _baseline(m, lab, spec, human_region, side, np.asarray(T_world_object_pick, float), delivery_pose, seed)
 
 

@@ -9,6 +9,7 @@ import pytest
 from pipeline.delivery import delivery_target
 from pipeline.grasp import SelectionOptions, object_candidates, select_grasp
 from pipeline.hand.predictor import DEFAULT_PREDICTOR
+from pipeline.hand.prior import hand_region_for
 from pipeline.methods import METHOD_NAMES, get_method, list_methods, rerun_method_choice
 from pipeline.records import Constraints
 from pipeline.robot.reach import ReachChecker
@@ -71,8 +72,11 @@ def test_reachability_off_is_the_papers_selection(condition, object_id, side):
     constraints = replace(Constraints.for_condition(condition), reachability=False)
     assert g.constraints == constraints and g.unreachable == () and g.reach_checks == 0
     cands = object_candidates(spec)
-    if condition in ("FS", "A2"):  # the hand is predicted on the intent's region
-        assert g.hand == DEFAULT_PREDICTOR.predict(cands.geometry, (spec.human_part,), side).pose
+    # the hand is predicted as the study's conditions predict it: on the intent's region, or
+    # (A1, A3: no usage information) on a seeded part
+    part = spec.human_part if condition in ("FS", "A2") else hand_region_for("object", spec.parts, spec.human_part, 3)
+    assert g.hand == DEFAULT_PREDICTOR.predict(cands.geometry, (part,), side).pose
+    assert mc.hand_region == part
     sel = select_grasp(cands.grasps, cands.metrics, g.hand, spec.human_part, constraints,
                        options=SelectionOptions(policy="quality", seed=3, max_opening_m=ti.lab.gripper.max_opening_m))
     assert g.selected_id == sel.selected_id
@@ -136,3 +140,15 @@ def test_the_trial_chain_runs_a_method_by_name(method):
         assert np.allclose(again.T_world_grasp, res.target.T_world_grasp)
     with pytest.raises(InputError, match="method: unknown method 'va'"):
         TrialSpec(("mug",), ("left",), "x", Constraints.for_condition("FS"), method="va")
+
+
+def test_the_papers_methods_are_the_study_protocols_conditions_with_reachability_as_named():
+    from study.protocol import load_study_protocol
+
+    protocol = load_study_protocol().protocol
+    for c in protocol.conditions:
+        m = get_method(c.name)
+        assert m.condition == c.name and m.hand_prior == c.receiving_hand_prior
+        assert replace(Constraints.for_condition(m.condition), reachability=c.reachability) == c.constraints
+        assert c.policy == "quality"  # what choose_for_method's default policy is
+    assert get_method("FS+reach").condition == "FS" and get_method("FS+reach").reachability
