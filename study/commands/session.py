@@ -26,6 +26,11 @@ class SpeechOpt(str, Enum):
     whisper = "whisper"
 
 
+class FormsOpt(str, Enum):
+    terminal = "terminal"
+    web = "web"
+
+
 class ReceiverOpt(str, Enum):
     simulated = "simulated"
     camera = "camera"
@@ -58,6 +63,12 @@ def run(
     simulated_participant: bool = typer.Option(
         False, "--simulated-participant", help="An unattended run: a simulated participant and experimenter."),
     seed: int = typer.Option(1, "--seed", help="Seed of the simulated participant (with --simulated-participant)."),
+    forms: FormsOpt = typer.Option(FormsOpt.terminal, "--forms", help="Where the participant answers consent, "
+                                   "demographics and questionnaires: at the terminal, or on the tablet page (web)."),
+    form_host: str = typer.Option("127.0.0.1", "--form-host", help="With --forms web: address the page listens on "
+                                  "(0.0.0.0 for a tablet on the lab's network)."),
+    form_port: int = typer.Option(0, "--form-port", help="With --forms web: port (0 picks a free one; a fixed one "
+                                  "keeps the tablet's address across a restart)."),
 ) -> None:
     """Run, or resume, one participant's session: consent, demographics, the blocks of the design
     (placement, trials, outcome), the questionnaires after each block.
@@ -85,6 +96,8 @@ def run(
         b = folder.protocol.backends
         chosen = {"robot": (robot.value if robot else b.robot), "speech": (speech.value if speech else b.speech),
                   "receiver": (receiver.value if receiver else b.receiver), "grounder": b.grounder}
+        if simulated_participant and forms == FormsOpt.web:
+            fail("--forms web is for a real participant; a simulated one answers in code")
         if simulated_participant and chosen["speech"] != "typed":
             fail("--simulated-participant speaks in text: use --speech typed")
         err.print(f"loading the pipeline ({', '.join(f'{k} {v}' for k, v in chosen.items())}) ...")
@@ -105,10 +118,22 @@ def run(
             from study.session.terminal import TerminalExperimenter, TerminalParticipant
 
             mode = "typed" if chosen["speech"] == "typed" else "microphone"
-            runner = SessionRunner(folder, participant, handover,
-                                   TerminalParticipant(folder.loaded, speech=mode),
+            person = TerminalParticipant(folder.loaded, speech=mode)
+            if forms == FormsOpt.web:
+                from study.forms.participant import WebParticipant
+
+                person = WebParticipant(person, host=form_host, port=form_port)
+                try:
+                    person.start()  # the address is taken now, not in the middle of the session
+                except OSError as e:
+                    fail(f"--form-port: {e}")
+            runner = SessionRunner(folder, participant, handover, person,
                                    TerminalExperimenter(folder.loaded), backends=chosen, record_trial=record_fn)
-        summary = runner.run()
+        try:
+            summary = runner.run()
+        finally:
+            if hasattr(runner.participant, "close"):
+                runner.participant.close()
     except (ProtocolError, StudyFolderError, DesignError, LogDamaged, LogLocked, PipelineError, ValueError) as e:
         fail(str(e))
     words = {"finished": "session finished", "withdrawn": "withdrew (the data are kept and marked)",
