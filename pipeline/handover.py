@@ -199,10 +199,13 @@ class Handover:
         intent: Intent | None = None,
         on_event: EventSink | None = None,
         receiver: ReceiverSource | None = None,
+        delivery: DeliveryPose | None = None,
     ) -> TrialResult:
         """One trial. `ask(question, candidates)` answers a clarifying question; without it the
         best guess is taken. `intent` skips the intent stage (e.g. `handover deliver`);
-        `receiver` replaces the chain's receiver for this trial (a simulated participant's body)."""
+        `receiver` replaces the chain's receiver for this trial (a simulated participant's body);
+        `delivery` is a receiver's hand pose given outright (a static receiver of the benchmark)
+        instead of the one computed from the keypoints."""
         emit: EventSink = on_event or (lambda kind, record: None)
         timings: dict[str, float] = {}
         state: dict = {"request_text": "" if not isinstance(request, str) else request, "intent": None,
@@ -248,7 +251,7 @@ class Handover:
             return result("perception", f"perception: {exc}", exc.kind)
         state["keypoints"] = kp
         emit("keypoints", kp)
-        pose = compute_delivery_pose(kp, self.delivery_options, robot_position=self.lab.T_world_base()[:3, 3])
+        pose = delivery or compute_delivery_pose(kp, self.delivery_options, robot_position=self.lab.T_world_base()[:3, 3])
         state["delivery"] = pose
         timings["perception"] = time.perf_counter() - t0
 
