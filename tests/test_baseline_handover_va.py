@@ -54,11 +54,14 @@ def test_the_delivered_handle_points_at_the_receiver_from_where_the_chain_puts_i
     towards_receiver = -np.asarray(pose.facing_direction) * np.array([1.0, 1.0, 0.0])
     cos = u @ towards_receiver / (np.linalg.norm(u) * np.linalg.norm(towards_receiver))
     assert cos == pytest.approx(1.0, abs=1e-9)
-    # the handle's centre is where the chain would have put it (the hand predicted on the handle)
+    # the handle's centre lies opposite the palm centre, as far out along the palm normal as the
+    # hand predicted on the handle holds it
     on_handle = DEFAULT_PREDICTOR.predict(g, (spec.human_part,), side).pose
-    T_chain = chain_object_pose(pose, on_handle)
+    T_wh = pose.T_world_hand()
+    standoff = np.linalg.norm(np.asarray(on_handle.center) - handle)
     assert np.allclose(target.T_world_object[:3, :3] @ handle + target.T_world_object[:3, 3],
-                       T_chain[:3, :3] @ handle + T_chain[:3, 3], atol=1e-9)
+                       T_wh[:3, 3] + standoff * T_wh[:3, 2], atol=1e-9)
+    T_chain = chain_object_pose(pose, on_handle)
     # the receiver's hand stays where the delivery pose puts it (palm up, no object-dependent roll)
     assert mc.delivery.options.roll == "palm_up"
     assert np.allclose(target.T_world_hand, pose.T_world_hand(), atol=1e-9)

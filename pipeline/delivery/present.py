@@ -5,10 +5,11 @@ it (`delivery_target`). A method that instead presents a handle keeps the receiv
 where the delivery pose puts it (under `object_upright`, the palm-up start the pose stores,
 recorded as `roll="palm_up"`: no object-dependent roll) and turns the object, by the least
 rotation from where the chain would have put it, until its axis from the functional part to
-the handle points horizontally at the receiver (`-e_f`, the facing direction reversed); the
-handle's centre stays where the chain put it (opposite the palm). The hand's pose in the
-object frame then follows from the two, so `delivery_target(pose, hand, ...)` reproduces
-exactly this object pose.
+the handle points horizontally at the receiver (`-e_f`, the facing direction reversed). The
+handle's centre is placed opposite the palm centre: along the palm normal, as far from the
+palm as the predicted hand holds it (so the handle lies over the palm, not through the hand).
+The hand's pose in the object frame then follows from the two, so
+`delivery_target(pose, hand, ...)` reproduces exactly this object pose.
 """
 from __future__ import annotations
 
@@ -51,13 +52,15 @@ def handle_towards_receiver(
     r = unit(r, "direction to the receiver")
     T0 = chain_object_pose(pose, hand)
     R = min_rotation(T0[:3, :3] @ u_obj, r) @ T0[:3, :3]
-    T_wo = np.eye(4)
-    T_wo[:3, :3] = R
-    T_wo[:3, 3] = T0[:3, :3] @ h + T0[:3, 3] - R @ h
     presented = pose
     if pose.options.roll == "object_upright":  # its stored hand_rotation is the palm-up start
         presented = replace(pose, options=replace(pose.options, roll="palm_up"))
-    T_oh = inv_T(T_wo) @ presented.T_world_hand()
+    T_wh = presented.T_world_hand()
+    standoff = float(np.linalg.norm(np.asarray(hand.center, float) - h))
+    T_wo = np.eye(4)
+    T_wo[:3, :3] = R
+    T_wo[:3, 3] = T_wh[:3, 3] + standoff * T_wh[:3, 2] - R @ h
+    T_oh = inv_T(T_wo) @ T_wh
     new_hand = HandPose(
         center=tuple(float(x) for x in T_oh[:3, 3]),
         direction=tuple(float(x) for x in T_oh[:3, 0]),
