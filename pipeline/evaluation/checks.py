@@ -146,36 +146,57 @@ def path_clearance(
     radii: np.ndarray,
     tolerance_m: float = CLEARANCE_TOLERANCE_M,
     max_samples: int = 50_000,
+    ceiling_m: float = float("inf"),
 ) -> PathClearance:
     """Minimum clearance along the joint path through the rows of Q (N, 6), between samples too.
 
-    Conservative advancement: on a straight joint segment no robot point moves more
-    than L = radii @ |dq|, so the clearance there is at least (d_a + d_b - L) / 2.
-    Segments whose bound falls below the smallest clearance found (minus the tolerance),
-    or below zero while no contact was found, are halved until the bound holds; so a
-    thin obstacle between two far-apart samples is found, and the answer is within
-    `tolerance_m` of the true minimum. Stops at the first contact, reported as 0.
+    The path is the straight joint segments between consecutive rows (how the robot
+    interpolates them). Conservative advancement: between two measured points of the
+    path no robot point moves more than the path's length L in the `radii`-weighted
+    joint metric, so the clearance there is at least (d_a + d_b - L) / 2. Pieces whose
+    bound falls below the smallest clearance found (minus the tolerance), or below zero
+    while no contact was found, are halved (by path length) and measured again, in one
+    batch per round: so a thin obstacle between two far-apart samples is found, the
+    answer is within `tolerance_m` of the true minimum, and stretches far from the
+    obstacle cost two measurements. Stops at the first contact, reported as 0.
+    `ceiling_m` is a clearance known elsewhere (another piece of the same motion): this
+    path is only resolved finely where it may come closer than that.
     """
     Q = np.asarray(Q, float).reshape(-1, 6)
     if len(Q) == 0:
         return PathClearance(float("inf"), float("inf"), 0)
     radii = np.asarray(radii, float)
-    d = np.asarray(clearance(Q), float)
+    arc = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(Q, axis=0)) @ radii)])  # weighted length at each row
+    total = float(arc[-1])
+
+    def at(s: np.ndarray) -> np.ndarray:
+        """Configurations at weighted path lengths s (piecewise-linear between the rows)."""
+        k = np.clip(np.searchsorted(arc, s, side="right") - 1, 0, max(len(Q) - 2, 0))
+        if len(Q) == 1:
+            return np.repeat(Q, len(s), axis=0)
+        span = np.maximum(arc[k + 1] - arc[k], 1e-15)
+        w = np.clip((s - arc[k]) / span, 0.0, 1.0)[:, None]
+        return Q[k] + w * (Q[k + 1] - Q[k])
+
+    s = np.array([0.0, total]) if total > 0 else np.array([0.0])
+    d = np.asarray(clearance(at(s)), float)
+    n = len(s)
     while True:
         dmin = float(d.min())
-        if len(Q) < 2:
-            return PathClearance(max(dmin, 0.0), max(dmin, 0.0), len(Q))
-        L = np.abs(np.diff(Q, axis=0)) @ radii
-        lb = (d[:-1] + d[1:] - L) / 2.0
         if dmin <= 0.0:  # contact (fcl's distance is not a penetration depth): clearance 0
-            return PathClearance(0.0, 0.0, len(Q))
-        need = ((lb < dmin - tolerance_m) | (lb <= 0.0)) & (L > 1e-7)
-        if not need.any() or len(Q) >= max_samples:
-            return PathClearance(dmin, float(min(dmin, lb.min())), len(Q))
+            return PathClearance(0.0, 0.0, n)
+        if len(s) < 2:
+            return PathClearance(dmin, dmin, n)
+        L = np.diff(s)
+        lb = (d[:-1] + d[1:] - L) / 2.0
+        need = ((lb < min(dmin, ceiling_m) - tolerance_m) | (lb <= 0.0)) & (L > 1e-7)
+        if not need.any() or n >= max_samples:
+            return PathClearance(dmin, float(min(dmin, lb.min())), n)
         idx = np.flatnonzero(need)
-        mids = (Q[idx] + Q[idx + 1]) / 2.0
-        dm = np.asarray(clearance(mids), float)
-        Q = np.insert(Q, idx + 1, mids, axis=0)
+        mids = (s[idx] + s[idx + 1]) / 2.0
+        dm = np.asarray(clearance(at(mids)), float)
+        n += len(mids)
+        s = np.insert(s, idx + 1, mids)
         d = np.insert(d, idx + 1, dm)
 
 

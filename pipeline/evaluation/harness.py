@@ -111,13 +111,24 @@ def executed_segments(res, lab) -> list[PathSegment]:
 
 def segment_clearances(scene, segments: list[PathSegment], parts: tuple[str, ...], radii: np.ndarray,
                        tolerance_m: float = CLEARANCE_TOLERANCE_M):
-    """(min, certified lower bound, samples) of the parts' clearance to the receiver over all segments."""
-    lo = best = float("inf")
-    n = 0
+    """(min, certified lower bound, samples) of the parts' clearance to the receiver over all segments.
+
+    The segments' end configurations are measured first and the segments resolved
+    closest first, so each is refined only where it may beat the minimum found so far.
+    """
+    ends = []
     for seg in segments:
         scene.set_opening(seg.opening_m)
-        pc = path_clearance(lambda Q: scene.clearances(Q, parts), seg.Q, radii, tolerance_m)
+        ends.append(float(np.min(scene.clearances(seg.Q[[0, -1]], parts))))
+    ceiling = min(ends, default=float("inf"))
+    lo = best = float("inf")
+    n = 0
+    for k in np.argsort(ends, kind="stable"):
+        seg = segments[k]
+        scene.set_opening(seg.opening_m)
+        pc = path_clearance(lambda Q: scene.clearances(Q, parts), seg.Q, radii, tolerance_m, ceiling_m=ceiling)
         best, lo, n = min(best, pc.min_m), min(lo, pc.lower_bound_m), n + pc.samples
+        ceiling = min(ceiling, pc.min_m)
         if best <= 0.0:
             break
     return best, lo, n
