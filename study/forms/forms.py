@@ -19,7 +19,7 @@ from study.session.actors import DOES_NOT_FIT
 
 FieldKind = Literal["scale", "integer", "choice", "text", "yes_no"]
 TEXT_MAX_CHARS = 500
-_INTEGER = re.compile(r"-?[0-9]{1,9}")
+_INTEGER = re.compile(r"0|-?[1-9][0-9]{0,8}")  # one spelling per number: no '+', no leading zeros
 _CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f]")
 BLOCK_FORM = re.compile(r"block-([1-9][0-9]{0,2})")
 
