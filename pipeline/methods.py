@@ -194,7 +194,8 @@ def _run_baseline(name: str, cands, spec, human_region: str, side: Side, pose: D
 
             on_handle = DEFAULT_PREDICTOR.predict(cands.geometry, (handle,), side).pose
             pose, hand, _ = handle_towards_receiver(
-                pose, on_handle, handover_va.part_centroid(cands, handle), handover_va.part_centroid(cands, functional))
+                pose, on_handle, handover_va.part_centroid(cands, handle), handover_va.part_centroid(cands, functional),
+                cands.geometry.mesh.vertices)
         return handover_va.select_handover_va(cands, hand, region, functional, options), hand, pose, handle
     if name == contact_handover.NAME:
         contact = spec.human_part
