@@ -203,9 +203,10 @@ def test_declined_consent_ends_the_session_in_the_log(folder):
 class Tablet(threading.Thread):
     """The participant's tablet: posts each form that opens (first a refused one, then the valid one)."""
 
-    def __init__(self, web: WebParticipant, answers):
+    def __init__(self, web: WebParticipant, answers, n_forms: int = 0):
         super().__init__(daemon=True)
         self.web, self.answers, self.statuses, self.stop = web, answers, [], threading.Event()
+        self.n_forms, self.all_done = n_forms, threading.Event()  # set once n_forms forms were posted
 
     def run(self):
         done = set()
@@ -223,6 +224,8 @@ class Tablet(threading.Thread):
                 self.statuses.append((entry.form.name, http.post(url, data=values).status_code))
                 self.statuses.append((entry.form.name, http.post(url, data=values).status_code))
                 done.add(entry.token)
+                if len(done) == self.n_forms:
+                    self.all_done.set()
 
 
 def tablet_answers(form):
@@ -241,11 +244,12 @@ def test_a_session_with_forms_on_the_tablet_logs_what_the_terminal_would(folder,
     script = Script("", f"the {name(rows[0].target)} please", "", "", f"give me the {name(rows[1].target)}", "")
     web = WebParticipant(TerminalParticipant(console=out, input_fn=script, catalogue=CAT), qr=False,
                          show=lambda t: out.print(t, markup=False))
-    tablet = Tablet(web, tablet_answers)
+    tablet = Tablet(web, tablet_answers, n_forms=4)
     tablet.start()
     try:
         summary = SessionRunner(folder, "P01", handover, web,
                                 TerminalExperimenter(console=out, input_fn=script, catalogue=CAT)).run()
+        assert tablet.all_done.wait(10)  # its last post (the 409) comes after the session has gone on
     finally:
         tablet.stop.set()
         web.close()
@@ -291,7 +295,7 @@ def test_the_consent_and_demographics_events_equal_the_terminals(tmp_path, hando
         tablet = None
         if mode == "web":
             participant = WebParticipant(term, qr=False, show=lambda t: None)
-            tablet = Tablet(participant, tablet_answers)
+            tablet = Tablet(participant, tablet_answers, n_forms=2)
             tablet.start()
         try:
             SessionRunner(folder, "P01", handover, participant,
@@ -300,6 +304,7 @@ def test_the_consent_and_demographics_events_equal_the_terminals(tmp_path, hando
             pass  # the script ends at the first placement: consent and demographics are done
         finally:
             if tablet:
+                assert tablet.all_done.wait(10)
                 tablet.stop.set()
                 participant.close()
         evs = _events(folder)
