@@ -9,6 +9,7 @@ from study.commands import session as session_commands
 from study.commands import store as store_commands
 from study.commands import export as export_commands
 from study.commands import form as form_commands
+from study.commands import objective as objective_commands
 
 app = typer.Typer(
     name="handover",
@@ -54,6 +55,7 @@ def _root(
 for _module in (study_commands, session_commands, store_commands, export_commands, analysis, paper, grasp, delivery, intent,
                 form_commands):
     _module.register(app)
+objective_commands.register(app)
 
 
 def main() -> None:
