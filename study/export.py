@@ -43,6 +43,10 @@ TRIAL_COLUMNS: tuple[str, ...] = (
     "intent_object", "intent_correct", "clarified", "clarifications", "success", "pipeline_success",
     "first_failure", "failure_kind", "outcome_reason", "confirmed_by", "reasoning_s", "execution_s",
     "min_clearance_m", "usage_region_covered", "grasp_id", "hand", "seed",
+    # the objective checks of the trial (pipeline.evaluation; blank: no grasp was chosen)
+    "check_stability", "check_plan", "check_reach", "check_affordance", "check_safe", "check_first_failure",
+    "check_success", "width_m", "min_gripper_hand_clearance_m", "min_arm_hand_clearance_m", "finger_usage_share",
+    "reach_gap_m", "plan_s", "exec_s",
 )
 ITEM_COLUMNS: tuple[str, ...] = (
     "participant", "condition", "block", "questionnaire", "item", "position", "response", "missing_reason",
@@ -375,7 +379,27 @@ def _trial_row(pid: str, a: _Attempt) -> dict[str, Any]:
         "grasp_id": None if grasp is None else grasp.selected_id,
         "hand": None if res is None else (res.hand_side or (grasp.side if grasp is not None else None)),
         "seed": a.seed,
+        **_check_cells(None if res is None else getattr(res, "metrics", None)),
     }
+
+
+def _finite(v: Any) -> float | None:
+    return None if v is None or v != v or v in (float("inf"), float("-inf")) else float(v)
+
+
+def _check_cells(m: Any) -> dict[str, Any]:
+    """The objective checks' columns of a trial row (all blank when the trial has none)."""
+    flags = ("stability", "plan", "reach", "affordance", "safe")
+    if m is None:
+        return {f"check_{c}": None for c in (*flags, "first_failure", "success")} | {
+            k: None for k in ("width_m", "min_gripper_hand_clearance_m", "min_arm_hand_clearance_m",
+                              "finger_usage_share", "reach_gap_m", "plan_s", "exec_s")}
+    return {**{f"check_{c}": getattr(m, c) for c in flags}, "check_first_failure": m.first_failure,
+            "check_success": m.success, "width_m": _finite(m.width_m),
+            "min_gripper_hand_clearance_m": _finite(m.min_gripper_hand_clearance_m),
+            "min_arm_hand_clearance_m": _finite(m.min_arm_hand_clearance_m),
+            "finger_usage_share": _finite(m.finger_usage_share), "reach_gap_m": _finite(m.reach_gap_m),
+            "plan_s": _finite(m.plan_s), "exec_s": _finite(m.exec_s)}
 
 
 def trials_table(sessions: list[_Session]) -> pd.DataFrame:

@@ -152,7 +152,41 @@ def trial_columns(loaded: Any) -> dict[str, dict[str, Any]]:
         "hand": _col("The receiver's hand the object was delivered to", "string",
                      levels={"left": "left hand", "right": "right hand"}),
         "seed": _col("Seed of the attempt (random policies, simulated receiver)", "integer"),
+        **_check_columns(),
     }
+
+
+CHECK_LEVELS = {
+    "stability": "the object between the pads is wider than the gripper opens, or nothing is between them",
+    "plan": "no full-pose IK and collision-checked joint path reached the grasp and the delivery",
+    "reach": "the delivered object misses the sphere of radius 0.10 m centred 0.12 m along the palm normal",
+    "affordance": "the closed fingers hold part of the usage region (the part the receiver uses)",
+    "safe": "the arm or the gripper touches the receiver's hand or forearm along the executed path",
+}
+
+
+def _check_columns() -> dict[str, dict[str, Any]]:
+    """The objective checks of a trial (docs/objective.md); blank when no grasp was chosen."""
+    cols = {f"check_{c}": _col(f"Objective check '{c}' passed (false: {why}; blank: does not apply)", "boolean")
+            for c, why in CHECK_LEVELS.items()}
+    cols["check_first_failure"] = _col("First failed objective check in the order stability, plan, reach, "
+                                       "affordance, safe (blank: none failed)", "string", levels=CHECK_LEVELS)
+    cols["check_success"] = _col("Every objective check that applies passed (stability, plan, reach and safe "
+                                 "evaluated)", "boolean")
+    cols["width_m"] = _col("Object extent between the pads along the closing axis (blank: wider than the "
+                           "gripper opens)", "number", units="m", min_value=0)
+    cols["min_gripper_hand_clearance_m"] = _col("Smallest gripper-to-hand distance along the whole executed path "
+                                                "(retreat included; 0: contact)", "number", units="m", min_value=0)
+    cols["min_arm_hand_clearance_m"] = _col("Smallest arm-link-to-hand distance along the whole executed path "
+                                            "(0: contact)", "number", units="m", min_value=0)
+    cols["finger_usage_share"] = _col("Share of the object surface the closed fingers enclose that lies on the "
+                                      "usage region", "number", min_value=0, max_value=1)
+    cols["reach_gap_m"] = _col("Distance from the reach sphere to the delivered object (0: they meet)", "number",
+                               units="m", min_value=0)
+    cols["plan_s"] = _col("Computer time to choose the grasp and plan the motion (reasoning, IK, planning)",
+                          "number", units="s", min_value=0)
+    cols["exec_s"] = _col("Robot time of the execution", "number", units="s", min_value=0)
+    return cols
 
 
 def item_columns(loaded: Any) -> dict[str, dict[str, Any]]:
