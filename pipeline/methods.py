@@ -177,7 +177,7 @@ def _baseline(m: Method, lab, spec, human_region: str, side: Side, T_pick: np.nd
     return MethodChoice(m.name, choice, pose, hand_region, bs.score_name, bs.chosen_score)
 
 
-def _run_baseline(name: str, cands, spec, human_region: str, side: Side, pose: DeliveryPose, options,
+def _run_baseline(name: str, cands, spec, human_region: str, side: Side, pose: DeliveryPose | None, options,
                   hand: HandPose | None):
     """(BaselineSelection, hand delivered into, delivery pose, part the hand was predicted on)."""
     from pipeline.grasp.baselines import contact_handover, fc_handover, handover_va
@@ -204,21 +204,23 @@ def _run_baseline(name: str, cands, spec, human_region: str, side: Side, pose: D
     raise ValueError(f"method: {name!r} is not a baseline")
 
 
-def rerun_method_choice(mc: MethodChoice, spec) -> str | None:
+def rerun_method_choice(choice: MethodChoice | GraspChoice, spec) -> str | None:
     """Re-run a recorded choice offline (no robot): the candidate id it selects.
 
-    A paper method goes through `rerun_grasp_choice`; a baseline re-selects over the same
-    cached candidates with the recorded hand. Must equal `mc.grasp.selected_id`.
+    `choice` is a MethodChoice or the GraspChoice a trial recorded (its `condition` names
+    the method). A paper method goes through `rerun_grasp_choice`; a baseline re-selects
+    over the same cached candidates with the recorded hand (which already holds any
+    presentation). Must equal the recorded `selected_id`.
     """
     from pipeline.robot.grasp_choice import rerun_grasp_choice
 
-    m = get_method(mc.method)
+    g = choice.grasp if isinstance(choice, MethodChoice) else choice
+    m = get_method(g.condition)
     if m.kind == "paper":
-        return rerun_grasp_choice(mc.grasp, spec)
+        return rerun_grasp_choice(g, spec)
     from pipeline.grasp.candidates import object_candidates
     from pipeline.grasp.select import SelectionOptions
 
-    g = mc.grasp
     options = SelectionOptions(policy="quality", seed=g.seed, max_opening_m=g.max_opening_m)
-    bs, *_ = _run_baseline(m.name, object_candidates(spec), spec, g.human_region, g.side, mc.delivery, options, g.hand)
+    bs, *_ = _run_baseline(m.name, object_candidates(spec), spec, g.human_region, g.side, None, options, g.hand)
     return bs.selection.selected_id

@@ -1,6 +1,7 @@
 """pipeline/methods.py: the registry, the reachability switch, and offline re-runs of every method."""
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 
 import numpy as np
@@ -125,7 +126,8 @@ def test_every_methods_choice_reruns_offline_and_gives_its_delivery_target(metho
 def test_the_trial_chain_runs_a_method_by_name(method):
     from pipeline.backends import make_executor, make_intent_stage, make_receiver
     from pipeline.errors import InputError
-    from pipeline.handover import Handover, TrialSpec
+    from pipeline.handover import Handover, TrialResult, TrialSpec
+    from pipeline.jsonable import from_jsonable, to_jsonable
 
     ti = trial_inputs()
     chain = Handover(ti.lab, make_intent_stage("typed", "embedded"), make_receiver("simulated", ti.lab, seed=2),
@@ -138,6 +140,10 @@ def test_the_trial_chain_runs_a_method_by_name(method):
     if res.target is not None:  # the recorded delivery pose is the one delivered to
         again = delivery_target(res.delivery, res.grasp.hand, res.grasp.T_object_grasp, ti.lab.T_world_base())
         assert np.allclose(again.T_world_grasp, res.target.T_world_grasp)
+    # the trial's record loads back and its grasp choice re-runs offline from it alone
+    back = from_jsonable(TrialResult, json.loads(json.dumps(to_jsonable(res))))
+    assert back.spec.method == method
+    assert rerun_method_choice(back.grasp, ti.catalogue["knife"]) == res.grasp.selected_id
     with pytest.raises(InputError, match="method: unknown method 'va'"):
         TrialSpec(("mug",), ("left",), "x", Constraints.for_condition("FS"), method="va")
 
