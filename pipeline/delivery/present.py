@@ -75,7 +75,8 @@ def handle_towards_receiver(
     rel0 = (np.asarray(points, float) - h) @ R0.T  # object points about the handle centre, world axes
     end = float(np.max(rel0 @ r))  # the handle's end beyond its centre, towards the receiver (turn-invariant)
     turns = [axis_angle(r, a) for a in np.radians(np.arange(0, 360, ROLL_STEP_DEG))]
-    lowest = np.array([np.min(rel0 @ (Rt.T @ n)) for Rt in turns]) - end * float(r @ n)  # along n when s = 0
+    n_turned = np.stack([Rt.T @ n for Rt in turns], axis=1)  # (3, T): n seen from each turned object
+    lowest = (rel0 @ n_turned).min(axis=0) - end * float(r @ n)  # lowest point along n when s = 0
     k = int(np.argmax(lowest))  # ties: the smallest turn
     R = turns[k] @ R0
     s = max(float(np.linalg.norm(np.asarray(hand.center, float) - h)), PALM_CLEARANCE_M - float(lowest[k]))
