@@ -130,11 +130,13 @@ def test_receivers_are_seeded_alternate_hands_and_stay_in_the_sampling_box():
     for r in a:
         T = r.T_world_hand()
         assert np.allclose(T[:3, :3].T @ T[:3, :3], np.eye(3), atol=1e-9) and np.linalg.det(T[:3, :3]) > 0
-        # the template's normal turned by the sampled angles, negated: the palm side towards the robot
+        # the template's normal and finger direction turned by the sampled angles (extrinsic x-y-z)
         from scipy.spatial.transform import Rotation
 
         R = Rotation.from_euler("xyz", r.rpy_deg, degrees=True).as_matrix()
-        assert np.allclose(T[:3, 2], -(R @ np.asarray(s.palm_normal[r.side])), atol=1e-9)
+        assert np.allclose(T[:3, 2], R @ np.asarray(s.palm_normal[r.side]), atol=1e-9)
+        f = R @ np.asarray(s.finger_direction[r.side])
+        assert float(T[:3, 0] @ f) > 0.99 and abs(float(T[:3, 2] @ T[:3, 0])) < 1e-9
 
 
 def test_table_one_takes_equal_object_means_and_first_failure_shares():

@@ -2,11 +2,12 @@
 
 The companion (`protocols/benchmark/r2handoversim_receivers.json`) samples the palm
 position uniformly in a box (world, metres), roll and pitch within +-25 deg and yaw in
-[-150, -50] deg, applied to a MANO template's palm normal and wrist -> middle-finger
-direction; left and right hands alternate. Deviation, said where it is used: the
-templates' palm normals, turned by the sampled angles, point away from the robot in
-nearly every sample (the back of the hand faces it), so the hand here presents its
-palm side to the robot (the template normal negated); the finger direction is kept.
+[-150, -50] deg (extrinsic x-y-z), applied to a MANO template's palm normal and wrist ->
+middle-finger direction; left and right hands alternate. Taken as the file states
+it: the palm position in this lab's world frame (robot base at the origin of x and y,
+on the table 0.735 m up), and the turned template axes as they come, although they
+point the palm away from the robot in nearly every sample (the robot then hands the
+object in from the palm's side, beyond the hand).
 
 `delivery_pose` turns a receiver into the `DeliveryPose` the chain delivers to (the
 palm at the sampled position, no roll policy: the hand is where it is), and
@@ -120,7 +121,7 @@ def sample_receivers(n: int, seed: int, sampling: ReceiverSampling | None = None
     for i in range(n):
         side: Side = "left" if i % 2 == 0 else "right"
         R = _rot_xyz(rpy[i])
-        normal = -(R @ np.asarray(s.palm_normal[side]))  # the palm side towards the robot (module docstring)
+        normal = R @ np.asarray(s.palm_normal[side])
         finger = R @ np.asarray(s.finger_direction[side])
         out.append(StaticReceiver(i, side, tuple(float(x) for x in pos[i]), tuple(float(x) for x in normal),
                                   tuple(float(x) for x in finger), tuple(float(x) for x in rpy[i])))
