@@ -264,7 +264,11 @@ def test_a_close_call_is_decided_when_every_lexical_cue_points_at_the_leader(gro
 
 
 def test_cues_must_all_point_at_the_leader_and_never_promote_another(grounder):
-    agree = grounder._cues_agree
+    from pipeline.intent.rules import cues_agree
+
+    def agree(text, verb, close):
+        return cues_agree(grounder.lexicon, text, verb, close)
+
     assert agree("brush hair", "brush", ["hairbrush", "toothbrush"])  # "hair": the hair brush's word alone
     assert not agree("brush hair", "brush", ["toothbrush", "hairbrush"])  # it cannot promote the other
     assert not agree("brush", "brush", ["hairbrush", "toothbrush"])  # a cue both share says nothing

@@ -96,6 +96,8 @@ class Intent:
     elapsed_ms: float = 0.0
     transcript: Transcript | None = None
     extra: dict = field(default_factory=dict)
+    decided_by: str = ""  # the decision rule that settled it (`pipeline.intent.rules`); '' for other backends
+    trace: tuple[str, ...] = ()  # a short account of the evidence and the rules passed
 
     @property
     def needs_clarification(self) -> bool:

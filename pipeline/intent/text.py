@@ -4,28 +4,28 @@ Spoken requests arrive with fillers ("um"), repeats ("the the"), self-correction
 ("the hammer, no wait, the wrench"), negations ("not the knife, the scissors") and a
 receiving hand ("to my left hand"). This module splits them into the text that says
 what is wanted (`positive`), the spans that rule things out (`negative`) and the hand,
-so that the grounder matches only the wanted part. Pure string work, no model.
+so that the grounder matches only the wanted part. Pure string work, no model; the
+word lists are in `protocols/objects/language/words.yaml` (`pipeline.intent.words`).
 """
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass, replace
 
-FILLERS = frozenset({"um", "umm", "uh", "uhh", "uhm", "er", "erm", "ehm", "hmm", "hm", "mm", "ah", "eh", "oh"})
+from pipeline.intent.words import load_words
+
+_WORDS = load_words()
+FILLERS = frozenset(_WORDS.fillers)
 #: Multi-word fillers removed wherever they occur.
-FILLER_PHRASES = ("you know", "kind of", "sort of", "or something")
+FILLER_PHRASES = tuple(_WORDS.filler_phrases)
 #: Ways of addressing the robot or anyone ("love", "mate"): said at a comma or the end, they say nothing.
-VOCATIVES = frozenset("love dear mate pal buddy darling sweetheart pet hun honey chief boss bud bro dude ta cheers thanks".split())
+VOCATIVES = frozenset(_WORDS.vocatives)
 #: A clause starting after one of these replaces what came before (the earlier mentions are ruled out).
-CORRECTION_MARKERS = ("no wait", "sorry i mean", "i mean", "sorry", "actually", "no no", "wait", "oops", "rather")
+CORRECTION_MARKERS = tuple(_WORDS.correction_markers)
 #: Words that open a negated span ("not the knife", "don't want the mug").
-NEGATION_CUES = (
-    "not", "don't want", "do not want", "don't need", "do not need", "don't give me", "no",
-    "instead of", "rather than", "other than", "anything but", "except", "never mind", "without",
-    "isn't", "is not", "that isn't", "leave", "forget", "neither",
-)
+NEGATION_CUES = tuple(_WORDS.negation_cues)
 #: Words that close a negated span and start a new positive one.
-NEGATION_END = frozenset({"but", "just", "only", "give", "pass", "hand", "i", "i'd", "i'll", "can", "could", "please"})
+NEGATION_END = frozenset(_WORDS.negation_end)
 _HAND_RE = re.compile(
     r"\b(?:(?:in|into|to|with|for|on)\s+)?(?:my|the|your)?\s*\b(left|right)\b(?:[\s-]*(?:hand(?:ed)?|side|one))?"
 )

@@ -1,0 +1,89 @@
+# Word lists of request analysis (handover.words.v1): how participants carry a request,
+# correct themselves, rule things out and say the part they will hold. Read by
+# pipeline/intent/words.py (pydantic; an error names this file and the field). The
+# examples of each list are checked by tests/test_intent_words.py: `said` is cleaned
+# and the result compared with what is given.
+schema: handover.words.v1
+
+# Said anywhere, they carry nothing: removed before anything else.
+fillers: [um, umm, uh, uhh, uhm, er, erm, ehm, hmm, hm, mm, ah, eh, oh]
+filler_phrases: [you know, kind of, sort of, or something]
+# Ways of addressing the robot or anyone: said at a comma or the end, they say nothing.
+vocatives: [love, dear, mate, pal, buddy, darling, sweetheart, pet, hun, honey, chief, boss, bud, bro, dude, ta, cheers, thanks]
+
+# A clause after one of these replaces what came before (earlier mentions are ruled out).
+# Longer markers first: "no wait" before "wait".
+correction_markers: [no wait, sorry i mean, i mean, sorry, actually, no no, wait, oops, rather]
+
+# Words that open a negated span ("not the knife", "don't want the mug") ...
+negation_cues: ["not", "don't want", "do not want", "don't need", "do not need", "don't give me", "no",
+                "instead of", "rather than", "other than", "anything but", "except", "never mind", "without",
+                "isn't", "is not", "that isn't", "leave", "forget", "neither"]
+# ... and words that close it and start a positive span again.
+negation_end: [but, just, only, give, pass, hand, i, "i'd", "i'll", can, could, please]
+
+# How a request opens before what is wanted ("can you pass me", "i want to"): regular
+# expressions, tried in this order at the start of the request, removed repeatedly.
+carriers:
+  - '(?:can|could|would|will) (?:you|i) (?:please |just )?(?:pass|give|hand|get|have|bring|put|pop|stick)(?: me| it)?'
+  - "i(?:'d| would) like(?: to)?"
+  - 'i want(?: to)?'
+  - 'i need(?: to)?'
+  - 'i have to'
+  - "i'm going to"
+  - 'i am going to'
+  - 'give me'
+  - 'pass me'
+  - 'hand me'
+  - 'bring me'
+  - 'get me'
+  - 'pass'
+  - 'hand'
+  - 'give'
+  - 'may i have'
+  - 'let me'
+  - "let's"
+  - 'please'
+  - 'just'
+  - '(?:i\s+)?(?:gotta|gonna|wanna|got to|have got to|need to|want to)'
+  - "i've got to"
+  - "i'll have to"
+  - "i'll need to"
+  - 'time to'
+  - '(?:(?:can|could|would) you )?help me'
+  - '(?:stick|pop|put|place|drop|bung|slap) it(?: in| into| here| there)?'
+  - "(?:i'm|i am|we're|we are)(?= \\w+ing\\b)"
+  - '(?:grab|chuck|toss|fetch|pass|give|hand|get|bring) (?:me|us)'
+  - '(?:can|could|may) i borrow'
+  - 'lend me'
+# Words before a carrier that say nothing ("so", "okay", "robot").
+carrier_openers: [so, and, ok, okay, well, hey, robot]
+
+# Part names in "i'll hold it by the handle", "by its neck": how it will be held, not
+# what is wanted. (Which part of which object is read from the catalogue's parts.)
+held_part_words: [handle, handles, body, neck, grip, grips, head, barrel, blade, blades, jaws, shaft, cap]
+
+examples:
+  corrections:
+    - {said: "the hammer, no wait, the wrench", positive: "the wrench", ruled_out: ["the hammer"]}
+    - {said: "the cup, sorry, the mug", positive: "the mug", ruled_out: ["the cup"]}
+    - {said: "the knife no the scissors", positive: "the scissors", ruled_out: ["the knife"]}
+    - {said: "the pan, actually the spatula", positive: "the spatula", ruled_out: ["the pan"]}
+  negations:
+    - {said: "not the knife, the scissors", positive: "the scissors", ruled_out: ["the knife"]}
+    - {said: "I don't want the mug, give me the bottle", positive: "give me the bottle", ruled_out: ["the mug"]}
+    - {said: "anything but the hammer", positive: "", ruled_out: ["the hammer"]}
+    - {said: "the wrench instead of the pliers", positive: "the wrench", ruled_out: ["the pliers"]}
+  fillers:
+    - {said: "um give me the the drill", positive: "give me the drill", ruled_out: []}
+    - {said: "pass me the mug, you know, the big one", positive: "pass me the mug the big one", ruled_out: []}
+    - {said: "the spatula please mate", positive: "the spatula please", ruled_out: []}
+  carriers:
+    - {said: "can you pass me the drill", content: "the drill"}
+    - {said: "okay, I'd like to cut some paper", content: "cut some paper"}
+    - {said: "could I borrow the scissors", content: "the scissors"}
+    - {said: "I'm cooking an omelette", content: "cooking an omelette"}
+  held_parts:
+    - {said: "the knife, I'll hold it by the handle", content: "the knife"}
+    - {said: "pass the bottle by its neck", content: "the bottle"}
+    - {said: "take the cap off the bottle", content: "take the cap off the bottle"}

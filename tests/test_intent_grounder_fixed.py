@@ -1,0 +1,67 @@
+"""The whole embedded grounder on an embedder with fixed similarities: the chain from
+evidence to rules to the Intent record, without the sentence model."""
+import json
+
+import numpy as np
+import pytest
+from _fake_embedder import FixedEmbedder
+
+from pipeline.intent.grounding import EmbeddedConfig, EmbeddedGrounder
+from pipeline.jsonable import to_jsonable
+
+
+def grounder(similar=None, **config):
+    return EmbeddedGrounder(embedder=FixedEmbedder(similar), config=EmbeddedConfig(**config), cache_dir=None)
+
+
+def test_the_embedder_gives_the_similarities_asked_for():
+    e = FixedEmbedder({"a": [("b", 0.8)], "d": [("b", 0.5), ("c", 0.3)]})
+    v = e.encode(["a", "b", "c", "d"])
+    assert v[0] @ v[1] == pytest.approx(0.8, abs=1e-5) and np.allclose(np.linalg.norm(v, axis=1), 1, atol=1e-5)
+    assert abs(v[0] @ v[2]) < 0.2
+    assert (v[3] @ v[1], v[3] @ v[2]) == (pytest.approx(0.5, abs=1e-5), pytest.approx(0.3, abs=1e-5))
+
+
+def test_a_request_that_repeats_a_use_phrase_gets_its_object_and_region_by_the_leader_rule():
+    it = grounder().ground("I want to cut paper", ["scissors", "knife", "mug"])
+    assert (it.object, it.human_region, it.use, it.ambiguous) == ("scissors", "handles", "cut", False)
+    assert it.decided_by == "leader"
+    assert "verb: cut (served by scissors, knife)" in it.trace
+
+
+def test_a_name_is_decided_lexically_and_the_model_is_called_once():
+    g = grounder()
+    g.warm_up()
+    g.embedder.calls.clear()
+    it = g.ground("pass me the spanner", ["wrench", "pliers", "hammer"])
+    assert it.object == "wrench" and it.decided_by == "one_named" and len(g.embedder.calls) == 1
+
+
+def test_an_activity_two_objects_serve_asks():
+    it = grounder().ground("I want to cook", ["pan", "spatula", "mug"])
+    assert it.ambiguous and it.decided_by == "bare_activity" and set(it.candidates) == {"pan", "spatula"}
+
+
+def test_a_close_call_asks_and_a_clear_lead_answers():
+    scene = ["wrench", "pliers", "mug"]
+    near_both = {"sort this out": [("tighten the bolt", 0.62), ("bend the wire", 0.6)]}
+    it = grounder(near_both).ground("I need to sort this out", scene)
+    assert it.ambiguous and it.decided_by == "close_call" and set(it.candidates) == {"wrench", "pliers"}
+    near_one = {"sort this out": [("tighten the bolt", 0.75), ("bend the wire", 0.5)]}
+    it = grounder(near_one).ground("I need to sort this out", scene)
+    assert (it.object, it.ambiguous, it.decided_by) == ("wrench", False, "leader")
+    it = grounder(near_both, rules_off=("close_call",)).ground("I need to sort this out", scene)
+    assert (it.object, it.ambiguous, it.decided_by) == ("wrench", False, "leader")
+
+
+def test_nothing_fitting_asks():
+    it = grounder().ground("I feel like doing something nice", ["wrench", "pliers", "mug"])
+    assert it.needs_clarification and it.decided_by in ("nothing_fits_clearly", "nothing_specific")
+
+
+def test_decided_by_and_trace_reach_the_json():
+    it = grounder().ground("not the knife, the scissors", ["knife", "scissors", "mug"])
+    d = json.loads(json.dumps(to_jsonable(it)))
+    assert d["decided_by"] == "one_named" and "excluded: knife" in d["trace"]
+    assert {"object", "human_region", "robot_region", "hand", "template", "confidence", "alternatives",
+            "ambiguous", "candidates"} <= set(d)
