@@ -10,7 +10,8 @@ point the palm away from the robot in nearly every sample (the robot then hands 
 object in from the palm's side, beyond the hand).
 
 `delivery_pose` turns a receiver into the `DeliveryPose` the chain delivers to (the
-palm at the sampled position, no roll policy: the hand is where it is), and
+palm at the sampled position, no roll policy: the hand is where it is; the runner's
+hand volume, a forearm capsule behind the wrist included), and
 `keypoints` gives a forearm and shoulders behind the wrist so the trial record has the
 usual receiver fields.
 """
