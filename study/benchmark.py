@@ -71,10 +71,11 @@ def _worker_init(seed: int, n_receivers: int) -> None:
 
 
 def _num(v):
+    """A finite float to 6 significant digits (micrometres, microseconds), else None."""
     if v is None:
         return None
     v = float(v)
-    return v if v == v and abs(v) != float("inf") else None
+    return float(f"{v:.6g}") if v == v and abs(v) != float("inf") else None
 
 
 def run_pair(object_id: str, object_index: int, receiver_index: int, methods: tuple[str, ...], progress=None
@@ -109,7 +110,7 @@ def trial_record(res, method: str, receiver, seed: int, wall_s: float) -> dict:
     """One benchmark row from a TrialResult and its metrics (metres, seconds)."""
     mt = res.metrics
     rec = {"method": method, "object": res.object_id, "receiver": receiver.id, "side": receiver.side, "seed": seed,
-           "wall_s": wall_s, "reasoning_s": _num(res.timings_s.get("grasp")),
+           "wall_s": _num(wall_s), "reasoning_s": _num(res.timings_s.get("grasp")),
            "grasp_id": None if res.grasp is None else res.grasp.selected_id,
            "pipeline_failure_stage": res.failure_stage}
     if mt is None:

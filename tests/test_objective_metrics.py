@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.delivery.frames import make_T, rot_z
+from pipeline.delivery.frames import make_T
 from pipeline.evaluation.checks import (
     closing_width, finger_usage_share, joint_motion_radii, path_clearance, reach_gap, stability_ok,
 )

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.delivery.pose import DeliveryPose
 from pipeline.records import Side
 
 RECEIVERS_SCHEMA = "handover.receivers.v1"
@@ -140,9 +141,9 @@ def _away_from(base: np.ndarray, p: np.ndarray) -> np.ndarray:
     return a / max(float(np.linalg.norm(a)), 1e-9)
 
 
-def delivery_pose(r: StaticReceiver, robot_position) -> "DeliveryPose":
+def delivery_pose(r: StaticReceiver, robot_position) -> DeliveryPose:
     """The chain's delivery pose for a static receiver: the palm where it was sampled."""
-    from pipeline.delivery.pose import DeliveryOptions, DeliveryPose
+    from pipeline.delivery.pose import DeliveryOptions
 
     T = r.T_world_hand()
     p = T[:3, 3]
