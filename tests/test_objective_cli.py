@@ -84,6 +84,19 @@ def test_a_chain_trial_carries_its_checks_and_they_re_evaluate_offline_from_its_
     assert out["numbers"]["width_m"] == pytest.approx(m.width_m, abs=1e-12)
 
 
+def test_a_result_logged_before_the_checks_existed_still_loads(harness_trial):
+    from pipeline.handover import TrialResult
+    from pipeline.jsonable import from_jsonable, to_jsonable
+
+    res, _, _ = harness_trial
+    data = to_jsonable(res)
+    back = from_jsonable(TrialResult, json.loads(json.dumps(data)))
+    assert back.metrics.flags == res.metrics.flags
+    assert back.metrics.min_arm_hand_clearance_m == pytest.approx(res.metrics.min_arm_hand_clearance_m)
+    del data["metrics"]
+    assert from_jsonable(TrialResult, data).metrics is None
+
+
 def test_the_same_trial_with_the_hand_moved_fails_safe_or_reach(harness_trial):
     from pipeline.delivery.frames import make_T
     from pipeline.evaluation.harness import evaluate_trial
