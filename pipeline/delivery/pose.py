@@ -51,6 +51,12 @@ class DeliveryOptions:
       possible (decided in `delivery_target`, where the hand-object transform is
       known; a mug stays upright), `minimal` keeps the paper's minimum-angle R applied
       to the canonical MANO frame.
+    - `roll_search_deg`, `roll_step_deg`: how far (either way, in steps) the robot's
+      reachability check may turn the presentation about e_h from the policy's roll when
+      the arm cannot deliver at the policy's roll (0: never). The object stays where it is
+      in the hand, so the hand still takes the part it was predicted on.
+    - `upright_tolerance_deg`: under `object_upright`, a turned presentation may tilt the
+      object's +Z at most this much further from world up than the policy's roll does.
     """
 
     upper_arm: UpperArmFrom = "midpoint"
@@ -58,6 +64,9 @@ class DeliveryOptions:
     extension_plane: ExtensionPlane = "auto"
     wrist_extension_deg: float | None = None
     roll: RollPolicy = "object_upright"
+    roll_search_deg: float = 90.0
+    roll_step_deg: float = 30.0
+    upright_tolerance_deg: float = 30.0
 
 
 @dataclass(frozen=True)
@@ -69,6 +78,11 @@ class DeliveryPose:
     the roll policy, which is what the robot delivers to. Under `object_upright` the
     roll depends on the object, so `palm_normal` and `hand_rotation` here are the
     palm-up start that `delivery_target` turns about e_h.
+
+    `roll_offset_rad` is a further turn about e_h after the roll policy, chosen by the
+    robot's reachability check (`pipeline.delivery.target.roll_offsets`), and
+    `roll_search_deg` how far that check may turn (0 for a hand that is where it is,
+    such as a static receiver's).
     """
 
     shoulder_midpoint: tuple[float, float, float]
@@ -87,6 +101,8 @@ class DeliveryPose:
     hand_rotation: tuple[tuple[float, float, float], ...]
     side: str
     options: DeliveryOptions
+    roll_offset_rad: float = 0.0
+    roll_search_deg: float = 0.0
 
     def T_world_hand(self) -> np.ndarray:
         """The receiving hand's target frame in the world: origin at P."""
@@ -222,4 +238,5 @@ def compute_delivery_pose(
         hand_rotation=_mat(R_hand),
         side=kp.side,
         options=options,
+        roll_search_deg=float(options.roll_search_deg),
     )

@@ -12,7 +12,7 @@ so the object sits in the receiver's hand exactly as the hand predictor imagined
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -66,6 +66,46 @@ def upright_roll(T_world_hand: np.ndarray, T_object_hand: np.ndarray) -> np.ndar
     return out
 
 
+def presented_hand(pose: DeliveryPose, T_object_hand: np.ndarray) -> np.ndarray:
+    """`T_world_hand` the object is delivered into: the pose's frame, its roll policy, then its roll offset."""
+    T_wh = pose.T_world_hand()
+    if pose.options.roll == "object_upright":
+        T_wh = upright_roll(T_wh, T_object_hand)
+    if pose.roll_offset_rad:
+        T_wh = T_wh.copy()
+        T_wh[:3, :3] = axis_angle(T_wh[:3, 0], pose.roll_offset_rad) @ T_wh[:3, :3]
+    return T_wh
+
+
+def roll_offsets(pose: DeliveryPose, hand: HandPose) -> np.ndarray:
+    """Turns about e_h (rad) the reachability check may try, in order: the policy's roll first,
+    then alternately either way in `roll_step_deg` steps up to the pose's `roll_search_deg`.
+
+    Under `object_upright`, turns that tilt the object more than `upright_tolerance_deg`
+    beyond the policy's tilt are left out (a mug stays upright). The turn moves hand and
+    object together: the object stays in the hand as predicted.
+    """
+    o = pose.options
+    step = float(o.roll_step_deg)
+    if pose.roll_search_deg <= 0 or step <= 0:
+        return np.zeros(1)
+    k = np.arange(1, int(np.floor(min(pose.roll_search_deg, 180.0) / step + 1e-9)) + 1)
+    degs = np.concatenate([[0.0], np.column_stack([k * step, -k * step]).ravel()])
+    degs = degs[(degs > -180.0 + 1e-9) | (degs == 0)]  # +180 and -180 are the same turn
+    out = np.radians(degs)
+    if o.roll == "object_upright":
+        T_oh = hand.matrix()
+        T_wh = presented_hand(replace(pose, roll_offset_rad=0.0), T_oh)
+        e_h, R0 = T_wh[:3, 0], T_wh[:3, :3]
+        z_obj = R0 @ T_oh[:3, :3].T[:, 2]
+        # the object's +Z after each turn about e_h (Rodrigues, all turns at once)
+        c, s = np.cos(out)[:, None], np.sin(out)[:, None]
+        z = c * z_obj + s * np.cross(e_h, z_obj) + (1 - c) * e_h * float(e_h @ z_obj)
+        tilt = np.degrees(np.arccos(np.clip(z[:, 2], -1.0, 1.0)))
+        out = out[tilt <= tilt[0] + o.upright_tolerance_deg + 1e-9]
+    return out
+
+
 def delivery_target(
     pose: DeliveryPose,
     hand: HandPose,
@@ -78,9 +118,7 @@ def delivery_target(
     T_og = _check_T(T_object_grasp, "T_object_grasp")
     T_wb = _check_T(T_world_base, "T_world_base")
     T_oh = hand.matrix()
-    T_wh = pose.T_world_hand()
-    if pose.options.roll == "object_upright":
-        T_wh = upright_roll(T_wh, T_oh)
+    T_wh = presented_hand(pose, T_oh)
     T_wo = T_wh @ inv_T(T_oh)
     T_wg = T_wo @ T_og
     T_bg = inv_T(T_wb) @ T_wg

@@ -25,7 +25,9 @@ class GraspChoice:
 
     `unreachable` holds (candidate id, reason) in the order the checks dropped them;
     `n_from_below` counts candidates excluded because they approach from under the
-    object where it rests. Times in seconds.
+    object where it rests. `delivery_roll_rad` is the turn about the hand axis, after the
+    delivery pose's roll policy, at which the reachability check found the chosen grasp
+    deliverable (0: the policy's own roll); the chain delivers with it. Times in seconds.
     """
 
     object_id: str
@@ -53,6 +55,7 @@ class GraspChoice:
     candidates_time_s: float
     hand_prior: str = "intent"
     hand_region: str | None = None  # the part the hand was predicted on (None: the human region)
+    delivery_roll_rad: float = 0.0
 
     @property
     def usage_region_covered(self) -> bool | None:
@@ -118,7 +121,7 @@ def choose_grasp(
     if constraints.reachability:
         sel, _, dropped = reachable_selection(
             select, selection_arrays(gp, hand, constraints, options), order_for(gp, constraints, options),
-            lambda i: checker(T_all[i]), max_checks=MAX_REACH_CHECKS, mask=~below)
+            lambda i: checker(T_all[i], i), max_checks=MAX_REACH_CHECKS, mask=~below)
     else:
         sel, dropped = select(None), []
     selection_s = time.perf_counter() - t0
@@ -136,6 +139,7 @@ def choose_grasp(
         n_from_below=int(below.sum()), reach_checks=checker.checked, reach_time_s=checker.time_s,
         selection_time_s=selection_s - checker.time_s, candidates_time_s=candidates_s,
         hand_prior=hand_prior, hand_region=hand_region,
+        delivery_roll_rad=0.0 if chosen is None else checker.roll_of.get(sel.selected_index, 0.0),
     )
 
 

@@ -13,7 +13,7 @@ then a recorded plan failure.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -33,10 +33,15 @@ class ReachChecker:
 
     A candidate is reachable when `HandoverRunner.choose_key_poses` finds collision-free
     IK branches for pre-grasp, grasp, lift, pre-delivery and delivery joined by straight
-    moves, so a grasp that passes here fails later only in motion planning.
+    moves, so a grasp that passes here fails later only in motion planning. The delivery
+    is tried at the policy's roll first, then at the turns about the hand axis the pose
+    allows (`pipeline.delivery.target.roll_offsets`; the receiver's hand turns with the
+    presentation, so even the pick next to it may clear): a grasp counts as reachable when
+    the arm can deliver it at one of them, and `roll_of[i]` keeps the turn it was found at.
     """
 
     def __init__(self, lab, scene: CollisionScene, vertices, faces, T_world_object_pick, pose, hand):
+        from pipeline.delivery.target import roll_offsets
         from pipeline.robot.execution import HandoverRunner
 
         self.lab, self.scene, self.pose, self.hand = lab, scene, pose, hand
@@ -44,17 +49,38 @@ class ReachChecker:
         self.T_pick = np.asarray(T_world_object_pick, float)
         self.home = np.array(lab.robot.home_joints_rad)
         self.runner = HandoverRunner(None, lab, scene)
+        self.offsets = roll_offsets(pose, hand) if pose is not None and hand is not None else np.zeros(1)
+        self.poses = [replace(pose, roll_offset_rad=float(pose.roll_offset_rad + r)) if r else pose
+                      for r in self.offsets]
+        self.roll_of: dict[int, float] = {}
         self.time_s = 0.0
         self.checked = 0
 
-    def __call__(self, T_object_grasp: np.ndarray) -> tuple[bool, str | None]:
+    def __call__(self, T_object_grasp: np.ndarray, index: int | None = None) -> tuple[bool, str | None]:
+        t0 = time.perf_counter()
+        try:
+            first = None
+            for k, (pose, r) in enumerate(zip(self.poses, self.offsets)):
+                ok, why = self._check(np.asarray(T_object_grasp, float), pose)
+                if ok:
+                    if index is not None:
+                        self.roll_of[index] = float(r)
+                    return True, None
+                if k == 0:
+                    first = why
+            if len(self.offsets) > 1:
+                first += f" (also at {len(self.offsets) - 1} other turns about the hand axis)"
+            return False, first
+        finally:
+            self.time_s += time.perf_counter() - t0
+            self.checked += 1
+
+    def _check(self, T_og: np.ndarray, pose) -> tuple[bool, str | None]:
         from pipeline.delivery.target import delivery_target
         from pipeline.robot.execution import HandoverFailure, HandoverTask
 
-        t0 = time.perf_counter()
         try:
-            T_og = np.asarray(T_object_grasp, float)
-            target = delivery_target(self.pose, self.hand, T_og, self.lab.T_world_base())
+            target = delivery_target(pose, self.hand, T_og, self.lab.T_world_base())
             self.scene.set_hand(HandVolume.from_hand(target.T_world_hand))
             task = HandoverTask(T_og, self.vertices, self.faces, self.T_pick, target)
             self.runner.choose_key_poses(task, self.home)
@@ -64,9 +90,6 @@ class ReachChecker:
         finally:
             self.scene.set_held(None, None, None)
             self.scene.set_opening(self.lab.gripper.max_opening_m)
-            self.time_s += time.perf_counter() - t0
-            self.checked += 1
-
 
 
 def from_below(T_world_object_pick: np.ndarray, T_object_grasp: np.ndarray, max_up: float = 0.5) -> np.ndarray:
@@ -169,5 +192,5 @@ def reachability_mask(
     ok = np.ones(n, bool)
     reasons: list[str | None] = [None] * n
     for i in np.flatnonzero(todo):
-        ok[i], reasons[i] = check(T[i])
+        ok[i], reasons[i] = check(T[i], int(i))
     return ReachReport(ok, todo, tuple(reasons), check.time_s)
