@@ -282,6 +282,9 @@ class Handover:
                 hand_prior=spec.hand_prior,
             )
         timings["grasp"] = time.perf_counter() - t0
+        if choice.delivery_roll_rad:  # the turn about the hand axis the reachability check delivered at
+            pose = dataclasses.replace(pose, roll_offset_rad=pose.roll_offset_rad + choice.delivery_roll_rad)
+            state["delivery"] = pose
         state["grasp"] = choice
         emit("grasp", choice)
         if choice.T_object_grasp is None:
