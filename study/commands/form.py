@@ -71,13 +71,16 @@ def serve(
             sys.stdout.flush()
             err.print(f"{participant}: serving the {form} form until it is submitted (Ctrl-C stops; the same "
                       "command serves it again)")
-            server.run()
+            try:
+                server.run()
+            except KeyboardInterrupt:  # uvicorn stops on Ctrl-C, then passes the signal on
+                pass
     except (ProtocolError, StudyFolderError, DesignError, LogDamaged, LogLocked, FormError, OSError,
             ValueError) as e:
         fail(str(e))
     if not entry.stored:
         err.print(f"{participant}: stopped before the {form} form was submitted; nothing of it is stored")
-        raise typer.Exit(1)
+        raise typer.Exit(130)
     err.print(f"{participant}: the {form} form is stored in {log.path}")
 
 
