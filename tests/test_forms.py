@@ -311,3 +311,22 @@ def test_the_consent_and_demographics_events_equal_the_terminals(tmp_path, hando
         logs[mode] = ({e.type: e.data for e in evs if e.type in ("consent", "demographics")},
                       (folder.root / "demographics" / "sub-P01.json").read_bytes())
     assert logs["web"] == logs["terminal"]
+
+
+def test_the_terminal_qr_code_is_the_forms_address():
+    """The QR code drawn at the terminal, read back module by module, is segno's symbol of the URL."""
+    import segno
+
+    from study.forms.serve import print_qr
+
+    url = "http://192.168.1.20:8765/f/k5L5R167eQanwiU7XFjKc-yC"
+    out = []
+    print_qr(url, out.append)
+    light = {"█": (1, 1), "▀": (1, 0), "▄": (0, 1), " ": (0, 0)}  # (top, bottom) half of each character
+    rows = []
+    for line in out[0].splitlines():
+        rows.append([1 - light[ch][0] for ch in line])
+        rows.append([1 - light[ch][1] for ch in line])
+    expected = [list(r) for r in segno.make(url, error="m").matrix_iter(border=2)]
+    assert rows[:len(expected)] == expected
+    assert len(rows) - len(expected) in (0, 1)  # an odd height leaves half a row of padding

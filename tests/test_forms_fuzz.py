@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from urllib.parse import quote, urlencode
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from fastapi.testclient import TestClient
@@ -26,6 +27,7 @@ CTYPES = ["application/x-www-form-urlencoded", "application/x-www-form-urlencode
           "application/x-www-form-urlencoded; charset=latin-1", "APPLICATION/X-WWW-FORM-URLENCODED",
           "multipart/form-data; boundary=zz", "application/json", "text/plain", None]
 GOOD_CTYPES = set(CTYPES[:2]) | {CTYPES[3]}
+pytestmark = pytest.mark.slow  # about 35 s
 
 
 def oracle(pairs: list[tuple[str, str]]) -> dict | None:

@@ -53,6 +53,7 @@ def files_of(root: Path) -> dict[str, bytes]:
 MARK = "zq-personal-remark-41"
 
 
+@pytest.mark.slow
 def test_serve_killed_and_restarted_serves_the_same_form_then_stores_once_and_exits(tmp_path):
     (tmp_path / "p").mkdir()
     folder = make_study(tmp_path / "p")
