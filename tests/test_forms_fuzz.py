@@ -83,8 +83,8 @@ def requests(draw):
     elif encoding == "json":
         body = repr(dict(pairs)).encode("utf-8", "surrogatepass")
     elif encoding == "percent-junk":
-        body = ("&".join(f"{quote(n)}={v}" for n, v in pairs) + draw(st.sampled_from(["%", "%f", "%ff", "%c3", "&&=", ""]))).encode(
-            "utf-8", "surrogatepass")
+        junk = draw(st.sampled_from(["%", "%f", "%ff", "%c3", "&&=", ""]))
+        body = ("&".join(f"{quote(n)}={v}" for n, v in pairs) + junk).encode("utf-8", "surrogatepass")
     else:
         body = draw(st.binary(max_size=200))
     method = draw(st.sampled_from(["POST"] * 6 + ["GET", "PUT", "DELETE", "PATCH", "HEAD", "OPTIONS"]))

@@ -16,7 +16,8 @@ form_app = typer.Typer(name="form", help="The participant's forms as a local web
 def serve(
     study: Path = typer.Option(..., "--study", help="Study folder (with its design)."),
     participant: str = typer.Option(..., "--participant", help="Participant ID of the design, e.g. P07."),
-    form: str = typer.Option(..., "--form", help="consent, demographics or block-N (the questionnaires after block N)."),
+    form: str = typer.Option(..., "--form",
+                             help="consent, demographics or block-N (the questionnaires after block N)."),
     host: str = typer.Option("127.0.0.1", "--host", help="Address to listen on (0.0.0.0: every interface, for a "
                                                           "tablet on the lab's network)."),
     port: int = typer.Option(0, "--port", help="Port (0 picks a free one; give one so a restart keeps the address)."),
