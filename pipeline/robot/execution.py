@@ -62,8 +62,9 @@ class StageEvent:
 
 @dataclass(frozen=True)
 class KeyPoses:
-    """Chosen joint configurations of the key poses (rad), the grasp variant used and the
-    unit direction (world) the final approach starts from."""
+    """Chosen joint configurations of the key poses (rad), the grasp variant used, the
+    unit direction (world) the final approach starts from and the lift's displacement
+    (world, metres; None: straight up by the lab's `lift_height_m`)."""
 
     flipped_grasp: bool
     opening_m: float
@@ -73,6 +74,7 @@ class KeyPoses:
     predelivery: tuple[float, ...]
     delivery: tuple[float, ...]
     approach_from_world: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    lift_world_m: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -496,7 +498,7 @@ class HandoverRunner:
             raise HandoverFailure("pick", f"object is {opening:.3f} m wide at the grasp, wider than the gripper opens")
         T_pick = task.T_world_object_pick @ T_og
         T_pre = T_pick @ make_T(None, (0, 0, -h.pregrasp_distance_m))
-        T_lift = make_T(None, (0, 0, h.lift_height_m)) @ T_pick
+        lifts = [(k, d, make_T(None, d) @ T_pick) for k, d in enumerate(self._lift_offsets(T_pick, tgt))]
         T_del = tgt.T_world_object @ T_og
         T_grasp_object = inv_T(T_og)
 
@@ -511,7 +513,8 @@ class HandoverRunner:
         pick_ok = self._any_valid_ik(T_pick, clear)
         self._set_held(task, T_grasp_object)
         self._set_opening(opening)
-        lift_ok = pick_ok and self._any_valid_ik(T_lift, clear)
+        lifts = [x for x in lifts if self._any_valid_ik(x[2], clear)] if pick_ok else []
+        lift_ok = bool(lifts)
         del_ok = lift_ok and self._any_valid_ik(T_del, 0.0, touch=True)
         self._reset_hold()
         if not lift_ok:
@@ -527,9 +530,12 @@ class HandoverRunner:
                 continue
             self._set_held(task, T_grasp_object)
             self._set_opening(opening)
-            Ql = self._linear_ok(Qa[-1], T_lift, clear)
-            if Ql is not None:
-                found = (q_pre, Qa[-1], Ql[-1])
+            for k, d, T_lift in lifts:
+                Ql = self._linear_ok(Qa[-1], T_lift, clear)
+                if Ql is not None:
+                    found = (q_pre, Qa[-1], Ql[-1], None if k == 0 else tuple(float(x) for x in d))
+                    break
+            if found is not None:
                 break
             self._reset_hold()
         if found is None:
@@ -549,9 +555,32 @@ class HandoverRunner:
                     if Qf is not None and np.max(np.abs(Qf[-1] - q_del)) < 0.05:
                         qs = (found[0], found[1], found[2], q_predel, Qf[-1])
                         return KeyPoses(flip, opening, *(tuple(float(x) for x in q) for q in qs),
-                                        approach_from_world=tuple(float(x) for x in u))
+                                        approach_from_world=tuple(float(x) for x in u), lift_world_m=found[3])
         reasons.append(f"{tag}delivery: no collision-free IK with a straight final approach")
         return None
+
+    def _lift_offsets(self, T_world_tool_pick: np.ndarray, target: DeliveryTarget) -> list[np.ndarray]:
+        """Where the lift may take the object (world displacements, metres), in order of preference.
+
+        Straight up by `lift_height_m`; then as high, and as far again horizontally away from
+        the receiver's palm centre, and towards the robot's base: a hand held out next to the
+        slot need not block a grasp the straight lift would bring the gripper too close to it.
+        Every lift is a checked straight move like the vertical one.
+        """
+        h = self.h.lift_height_m
+        up = np.array([0.0, 0.0, h])
+        p = T_world_tool_pick[:3, 3]
+        out = [up]
+        for away in (p - np.asarray(target.T_world_hand, float)[:3, 3], self.T_wb[:3, 3] - p):
+            away = away.copy()
+            away[2] = 0.0
+            nrm = float(np.linalg.norm(away))
+            if nrm < 1e-9:
+                continue
+            d = up + h * away / nrm
+            if all(float(d @ o) / (np.linalg.norm(d) * np.linalg.norm(o)) < 0.97 for o in out):
+                out.append(d)
+        return out
 
     def _approach_directions(self, palm_normal: np.ndarray, T_world_tool_delivery: np.ndarray) -> list[np.ndarray]:
         """Where the final approach may start from, in order of preference (unit, world).
@@ -653,7 +682,8 @@ class HandoverRunner:
         T_og = task.T_object_grasp @ (make_T(rot_z(np.pi)) if keys.flipped_grasp else np.eye(4))
         t.T_grasp_object = inv_T(T_og)
         t.T_pick_b = self.T_bw @ task.T_world_object_pick @ T_og
-        t.T_lift_b = self.T_bw @ make_T(None, (0, 0, h.lift_height_m)) @ task.T_world_object_pick @ T_og
+        lift = keys.lift_world_m if keys.lift_world_m is not None else (0.0, 0.0, h.lift_height_m)
+        t.T_lift_b = self.T_bw @ make_T(None, lift) @ task.T_world_object_pick @ T_og
         T_del_w = task.target.T_world_object @ T_og
         t.T_del_b = self.T_bw @ T_del_w
         # retreat: back out the way the final approach came in (it was clear of the hand)
