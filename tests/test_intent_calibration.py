@@ -78,3 +78,13 @@ def test_a_file_round_trips(tmp_path):
     (tmp_path / "bad.json").write_text("{")
     with pytest.raises(ProtocolError, match=r"bad.json: line 1, column 2: invalid JSON"):
         load_calibration(tmp_path / "bad.json")
+
+
+def test_a_rule_the_model_was_not_fitted_for_stands():
+    ev = evidence("pass me the spanner", ["wrench", "pliers", "hammer"])
+    d = Decision("wrench", confidence=0.97, rule="one_named")
+    n = len(FEATURES)
+    cal = Calibration(FEATURES, np.zeros(n), np.ones(n), np.zeros(n), -50.0, 0.5, rules=("leader", "close_call"))
+    assert calibrated_decision(cal, ev, Scores.fixed({"wrench": 1.0}), d, 0.1) == d
+    with pytest.raises(ProtocolError, match=r"cal.json: rules: unknown rule\(s\) guess"):
+        calibration_from_json({**_good(), "rules": ["leader", "guess"]}, "cal.json")

@@ -65,3 +65,12 @@ def test_decided_by_and_trace_reach_the_json():
     assert d["decided_by"] == "one_named" and "excluded: knife" in d["trace"]
     assert {"object", "human_region", "robot_region", "hand", "template", "confidence", "alternatives",
             "ambiguous", "candidates"} <= set(d)
+
+
+def test_the_shipped_calibration_loads_and_leaves_lexical_decisions_alone():
+    g = grounder(calibrated=True)
+    assert g.calibration is not None and "leader" in g.calibration.rules and "one_named" not in g.calibration.rules
+    it = g.ground("pass me the spanner", ["wrench", "pliers", "hammer"])
+    assert (it.object, it.decided_by, it.confidence) == ("wrench", "one_named", 0.97)
+    it = g.ground("I want to cut paper", ["scissors", "knife", "mug"])
+    assert it.object == "scissors" and any("calibrated p=" in t for t in it.trace)

@@ -1,7 +1,8 @@
 """A calibrated answer-or-ask decision over the evidence of a request.
 
 The decision rules (`pipeline.intent.rules`) pick a best guess and say whether to ask.
-A logistic model over features of the evidence and the scores (the rule that decided,
+For the decisions of the rules it is fitted for (`Calibration.rules`: those that rest
+on the similarity scores), a logistic model over features of the evidence and the scores (the rule that decided,
 the leader's similarity and margins, mentions, descriptions, the verb) gives the
 probability that the best guess is what the participant wants; the grounder answers
 when it reaches the threshold and asks otherwise. Its coefficients and threshold are
@@ -80,6 +81,7 @@ class Calibration:
     coef: np.ndarray
     intercept: float
     threshold: float
+    rules: tuple[str, ...] = RULE_NAMES  # the rules whose decisions it re-judges (others stand)
     meta: dict = field(default_factory=dict)
 
     def probability(self, x: np.ndarray) -> float:
@@ -90,7 +92,7 @@ class Calibration:
     def to_json(self) -> dict:
         return {"schema": SCHEMA, "features": list(self.features), "mean": self.mean.tolist(),
                 "scale": self.scale.tolist(), "coef": self.coef.tolist(), "intercept": self.intercept,
-                "threshold": self.threshold, "meta": self.meta}
+                "threshold": self.threshold, "rules": list(self.rules), "meta": self.meta}
 
 
 def calibration_from_json(data: object, source: str | Path) -> Calibration:
@@ -118,8 +120,12 @@ def calibration_from_json(data: object, source: str | Path) -> Calibration:
     t = float(data["threshold"])
     if not 0.0 <= t <= 1.0:
         raise ProtocolError(f"{source}: threshold: {t} is not a probability")
+    rules = tuple(data.get("rules", RULE_NAMES))
+    unknown = sorted(set(rules) - set(RULE_NAMES))
+    if unknown:
+        raise ProtocolError(f"{source}: rules: unknown rule(s) {', '.join(unknown)}")
     return Calibration(FEATURES, arrays["mean"], arrays["scale"], arrays["coef"], float(data["intercept"]), t,
-                       dict(data.get("meta") or {}))
+                       rules, dict(data.get("meta") or {}))
 
 
 @lru_cache(maxsize=4)

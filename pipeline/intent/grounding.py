@@ -405,9 +405,10 @@ class EmbeddedGrounder:
 def calibrated_decision(cal: Calibration, ev: RequestEvidence, sc: Scores, d: Decision, margin: float) -> Decision:
     """The rules' best guess answered when the model's probability that it is what was
     wanted reaches the threshold, else asked about (with the objects near it). A rule
-    that found nothing to answer with (no object) stands. The probability becomes the
+    that found nothing to answer with (no object), or one the model was not fitted for
+    (`Calibration.rules`), stands. The probability becomes the
     confidence; `rule` is "calibrated" when the model overturned the rules' flag."""
-    if d.object is None:
+    if d.object is None or d.rule not in cal.rules:
         return d
     p = cal.probability(features(ev, sc, d))
     answer = p >= cal.threshold
