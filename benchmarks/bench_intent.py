@@ -78,6 +78,26 @@ def held_out(name: str) -> bool:
     return name not in ("all", "odd", "even")
 
 
+def extra_sets(sets: dict) -> list[str]:
+    return [name for name in sets if held_out(name)]
+
+
+def wilson(k: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score 95 % interval of a proportion k/n ((0, 1) when n is 0)."""
+    if n == 0:
+        return 0.0, 1.0
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * ((p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5) / d
+    return max(0.0, c - h), min(1.0, c + h)
+
+
+def _share(k: int, n: int) -> dict:
+    lo, hi = wilson(k, n)
+    return {"k": k, "n": n, "share": k / n if n else 0.0, "wilson95": [lo, hi]}
+
+
 def summarise(rows: list[dict], results: list) -> dict:
     un = [(r, it) for r, it in zip(rows, results) if not r["ambiguous"]]
     am = [(r, it) for r, it in zip(rows, results) if r["ambiguous"]]
@@ -96,6 +116,14 @@ def summarise(rows: list[dict], results: list) -> dict:
         "ambiguous_flagged": sum(correct(r, it) for r, it in am),
         "ambiguous_flagged_share": sum(correct(r, it) for r, it in am) / max(1, len(am)),
         "by_kind": {k: {"n": len(v), "accuracy": sum(v) / len(v)} for k, v in sorted(by_kind.items())},
+        # with Wilson 95 % intervals: correct, needless questions (a clear request asked
+        # about) and wrong answers (a clear request answered wrongly), of unambiguous requests
+        "intervals": {
+            "correct": _share(sum(correct(r, it) for r, it in un), len(un)),
+            "needless_questions": _share(sum(it.needs_clarification for _, it in un), len(un)),
+            "wrong_answers": _share(sum(not it.needs_clarification and not correct(r, it) for r, it in un), len(un)),
+            "ambiguous_flagged": _share(sum(correct(r, it) for r, it in am), len(am)),
+        },
     }
 
 
@@ -119,6 +147,8 @@ def main() -> int:
                     help="run only these sets (repeatable; 'main' is the main set)")
     ap.add_argument("--clean", action="append", default=[], metavar="SPLIT",
                     help="a frozen run of this set: refused unless the measured code is the one frozen before it")
+    ap.add_argument("--calibrated", action="store_true",
+                    help="answer or ask by the fitted calibrated decision (EmbeddedConfig.calibrated)")
     ap.add_argument("--code-root", type=Path, default=HERE.parent,
                     help="checkout whose grounder and catalogue are measured (default: this one)")
     args = ap.parse_args()
@@ -186,7 +216,7 @@ def main() -> int:
 
     lexicon = lexicon_for(str(args.catalogue) if args.catalogue else None)
     t0 = time.perf_counter()
-    g = EmbeddedGrounder(lexicon=lexicon)
+    g = EmbeddedGrounder(lexicon=lexicon, config=EmbeddedConfig(calibrated=True) if args.calibrated else None)
     load_s = g.warm_up()
     build_s = time.perf_counter() - t0
 
@@ -214,6 +244,16 @@ def main() -> int:
 
     summary = by_set(all_results)
     overall = summary.get("all")
+    # per author, pooled over the held-out sets' new requests, when rows say who wrote them
+    by_author: dict[str, list[int]] = defaultdict(list)
+    for name in extra_sets(sets):
+        for i in sets[name]:
+            if every[i].get("author") and every[i].get("repeat_of") is None:
+                by_author[every[i]["author"]].append(i)
+    authors = {a: summarise([every[i] for i in idx], [all_results[i] for i in idx]) for a, idx in sorted(by_author.items())}
+    if len(authors) > 1:
+        idx = [i for v in by_author.values() for i in v]
+        authors["all authors pooled"] = summarise([every[i] for i in idx], [all_results[i] for i in idx])
     extra = [name for name in sets if held_out(name)]
     if args.clean:
         idx = [i for name in args.clean for i in sets[name] if every[i].get("repeat_of") is None]
@@ -259,6 +299,16 @@ def main() -> int:
         print(f"{name:18s} {s['unambiguous_correct']:>4d}/{s['unambiguous_n']:<3d} ({s['unambiguous_accuracy']:6.1%})"
               f" {s['unambiguous_wrong']:>6d}     {s['ambiguous_flagged']:>3d}/{s['ambiguous_n']:<3d}"
               f" ({s['ambiguous_flagged_share']:6.1%}){dropped}")
+    def ci(v: dict) -> str:
+        lo, hi = v["wilson95"]
+        return f"{v['k']:>4d}/{v['n']:<4d} {v['share']:6.1%} [{lo:5.1%}, {hi:5.1%}]"
+
+    print("with Wilson 95 % intervals (of unambiguous requests; flagged of ambiguous):")
+    print(f"{'set':18s} {'correct':>27s} {'needless questions':>27s} {'wrong answers':>27s} {'ambiguous flagged':>27s}")
+    for key, s in [*summary.items(), *((f"author {a}", v) for a, v in authors.items())]:
+        iv = s["intervals"]
+        print(f"{labels.get(key, key):18s} {ci(iv['correct'])} {ci(iv['needless_questions'])} "
+              f"{ci(iv['wrong_answers'])} {ci(iv['ambiguous_flagged'])}")
     if overall is not None:
         print("by kind (unambiguous): " + ", ".join(
             f"{k} {v['accuracy']:.1%} (n={v['n']})" for k, v in overall["by_kind"].items()))
@@ -270,6 +320,7 @@ def main() -> int:
     misses = [
         {"id": r["id"], "split": split_of(r), "utterance": r["utterance"], "scene": r["scene"], "expected": r.get("object") or r.get("candidates"),
          "got": it.object, "human_region": it.human_region, "ambiguous": it.ambiguous, "reason": it.reason,
+         "decided_by": getattr(it, "decided_by", ""),
          **({"repeat_of": r["repeat_of"]} if r.get("repeat_of") is not None else {})}
         for r, it in zip(every, all_results) if not correct(r, it)
     ]
@@ -279,6 +330,10 @@ def main() -> int:
     args.out.parent.mkdir(parents=True, exist_ok=True)
     keys = {"all": "overall", "odd": "odd_dev", "even": "even_held_out"}
     figures = {keys.get(k, k): v for k, v in summary.items()}
+    if authors:
+        figures["by_author"] = authors
+    if args.calibrated:
+        figures["decision"] = "calibrated"
     if args.catalogue:
         figures["catalogue"] = str(args.catalogue)
     if args.ablations:
@@ -290,6 +345,9 @@ def main() -> int:
             "no cue agreement": EmbeddedConfig(cue_agreement=False),
             "no workpiece test": EmbeddedConfig(workpiece_test=False),
         }
+        from pipeline.intent.rules import RULE_NAMES
+
+        variants.update({f"rule {name} off": EmbeddedConfig(rules_off=(name,)) for name in RULE_NAMES[:-1]})
         figures["ablations"] = {}
         print("ablations (unambiguous correct (wrong, not flagged) / ambiguous flagged):")
         for label, cfg in variants.items():
