@@ -6,7 +6,6 @@ step. A finished or withdrawn session says so and changes nothing.
 """
 from __future__ import annotations
 
-import hashlib
 import logging
 import random
 import zlib
@@ -21,7 +20,8 @@ from study.session.actors import (
 )
 from study.session.plan import Step, session_steps
 from study.session.state import SessionState, replay
-from study.store import EventLog, write_demographics
+from study.session.record import record_answers, record_consent, record_demographics, record_questionnaire_started
+from study.store import EventLog
 
 logger = logging.getLogger(__name__)
 
@@ -138,22 +138,13 @@ class SessionRunner:
             return 0
         if k == "consent":
             c = self.protocol.consent
-            agreed = bool(self.participant.consent(c.text, c.statements))
-            log.append("consent", {"agreed": agreed, "statements": list(c.statements),
-                                   "text_sha256": hashlib.sha256(c.text.encode()).hexdigest()})
-            state.consent = agreed
-            if not agreed:
-                log.append("withdrawal", {"reason": "consent declined", "at": "consent"})
-                state.withdrawn = "consent declined"
+            record_consent(log, state, c, bool(self.participant.consent(c.text, c.statements)))
             return 0
         if k == "demographics":
             fields = self.protocol.demographics
             answers = self.participant.demographics(fields)
-            sha = write_demographics(self.folder.root, self.participant_id, answers)
+            record_demographics(log, state, self.folder.root, self.participant_id, answers)
             self._hand_from(answers)
-            log.append("demographics", {"file": f"demographics/sub-{self.participant_id}.json", "sha256": sha,
-                                        "fields": sorted(answers)})
-            state.demographics = True
             return 0
         if k == "block_start":
             log.append("block_started", {"block": step.block, "condition": step.condition})
@@ -291,25 +282,19 @@ class SessionRunner:
         if order is None:
             order, seed = item_order(self.participant_id, step.block, q.name, self.items[q.name],
                                      self.protocol.questionnaires.item_order == "shuffled")
-            log.append("questionnaire_started", {"block": step.block, "condition": step.condition,
-                                                 "questionnaire": q.name, "item_order": order, "seed": seed})
-            state.item_orders[key] = order
+            record_questionnaire_started(log, state, step.block, step.condition, q.name, order, seed)
         got = state.answers.setdefault(key, {})
         todo = [i for i in order if i not in got]
         rating = self.participant.rate(step.block, q, todo, state.block_results(step.block))
-        base = {"block": step.block, "condition": step.condition, "questionnaire": q.name}
         if rating.batch:
             answers = {i: _checked(q, i, rating.answer(i)) for i in todo}
-            log.append("questionnaire_answers", {**base, "answers": answers})
-            got.update(answers)
+            record_answers(log, state, step.block, step.condition, q.name, answers)
             return
         for i in todo:
             given = rating.answer(i)
             if given == WITHDRAW:  # answers given so far stay logged; the rest are 'withdrawn'
                 self._withdraw(log, state, step.label)
-            a = _checked(q, i, given)
-            log.append("questionnaire_answers", {**base, "answers": {i: a}})
-            got[i] = a
+            record_answers(log, state, step.block, step.condition, q.name, {i: _checked(q, i, given)})
 
 
 def _checked(q, item_id: str, answer) -> int | str:
