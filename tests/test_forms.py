@@ -330,3 +330,38 @@ def test_the_terminal_qr_code_is_the_forms_address():
     expected = [list(r) for r in segno.make(url, error="m").matrix_iter(border=2)]
     assert rows[:len(expected)] == expected
     assert len(rows) - len(expected) in (0, 1)  # an odd height leaves half a row of padding
+
+
+@pytest.mark.parametrize("statement_2", ["no", "yes"])
+def test_web_consent_declined_ends_the_session_and_demographics_set_the_hand(tmp_path, handover, statement_2):
+    folder = make_study(tmp_path)
+    out = Console(file=io.StringIO(), width=200)
+    script = Script()  # the experimenter's keyboard ends at the first placement
+    web = WebParticipant(TerminalParticipant(console=out, input_fn=script, catalogue=CAT), qr=False, show=lambda t: None)
+
+    def answers(form):
+        if form.name == "consent":
+            return {"statement_1": "yes", "statement_2": statement_2}
+        return {"age": "52", "handedness": "left"}
+
+    tablet = Tablet(web, answers, n_forms=1 if statement_2 == "no" else 2)
+    tablet.start()
+    runner = SessionRunner(folder, "P01", handover, web, TerminalExperimenter(console=out, input_fn=script,
+                                                                              catalogue=CAT))
+    try:
+        if statement_2 == "no":
+            assert runner.run().status == "declined"
+        else:
+            with pytest.raises(EOFError):
+                runner.run()
+        assert tablet.all_done.wait(10)
+    finally:
+        tablet.stop.set()
+        web.close()
+    types = [e.type for e in _events(folder)]
+    if statement_2 == "no":
+        assert types[-3:] == ["form_opened", "consent", "withdrawal"] and "demographics" not in types
+        assert web.receiving_hand == "right"
+    else:
+        assert types.count("demographics") == 1 and "withdrawal" not in types
+        assert web.receiving_hand == "left"  # a request naming no hand goes to the dominant one
