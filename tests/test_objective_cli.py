@@ -18,6 +18,7 @@ TRIALS = Path(__file__).parent / "fixtures" / "r2handoversim" / "trials"
 EXPECTED = {"intent_aware": None, "region_agnostic": "affordance", "execution_deviation": "safe",
             "missed_delivery": "reach"}
 runner = CliRunner()
+_SIMULATION: dict = {}  # the simulated robot of the module's harness trial (its logged motion)
 
 
 @pytest.mark.parametrize("path", sorted(TRIALS.glob("*.json")), ids=lambda p: p.stem)
@@ -59,6 +60,7 @@ def harness_trial():
     res = chain.run(spec, intent=object_intent(cat["hammer"], r.side), receiver=StaticReceiverSource(r, robot),
                     delivery=delivery_pose(r, robot))
     assert res.success and res.metrics is not None, res.failure
+    _SIMULATION["last"] = chain.last_simulation
     return res, lab, cat
 
 
@@ -82,6 +84,20 @@ def test_a_chain_trial_carries_its_checks_and_they_re_evaluate_offline_from_its_
     assert out["metrics"] == m.flags and out["first_failure"] is None
     assert out["numbers"]["min_gripper_hand_clearance_m"] == pytest.approx(m.min_gripper_hand_clearance_m, abs=1e-9)
     assert out["numbers"]["width_m"] == pytest.approx(m.width_m, abs=1e-12)
+
+
+def test_the_rebuilt_path_is_the_one_the_simulated_robot_followed(harness_trial):
+    from pipeline.evaluation.harness import executed_segments
+
+    res, lab, _ = harness_trial
+    _, Q, _ = _SIMULATION["last"].robot.log.arrays()
+    P = np.vstack([s.Q for s in executed_segments(res, lab)])
+    A, d = P[:-1], P[1:] - P[:-1]
+    worst = 0.0
+    for q in Q:  # every configuration the simulator logged lies on the rebuilt polyline
+        t = np.clip(np.einsum("ij,ij->i", q - A, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-18), 0.0, 1.0)
+        worst = max(worst, float(np.linalg.norm(A + t[:, None] * d - q, axis=1).min()))
+    assert len(Q) > 500 and worst < 1e-9
 
 
 def test_a_result_logged_before_the_checks_existed_still_loads(harness_trial):
