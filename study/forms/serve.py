@@ -30,6 +30,9 @@ def bind(host: str = LOCALHOST, port: int = 0) -> socket.socket:
     sock = socket.socket(family, socket.SOCK_STREAM)
     try:
         sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        # accepted connections inherit it: without it a response written in two parts waits for the
+        # client's delayed ACK (about 40 ms per request here, see benchmarks/bench_forms.py)
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         sock.bind((host, port))
         sock.listen(64)
     except OSError as exc:
