@@ -365,3 +365,26 @@ def test_web_consent_declined_ends_the_session_and_demographics_set_the_hand(tmp
     else:
         assert types.count("demographics") == 1 and "withdrawal" not in types
         assert web.receiving_hand == "left"  # a request naming no hand goes to the dominant one
+
+
+def test_a_block_form_after_a_terminal_start_asks_only_what_is_left(folder):
+    """A questionnaire begun at the terminal (order logged, one item answered) continues on the page."""
+    from study.session.record import record_answers, record_questionnaire_started
+
+    _consent_given(folder, "P01")
+    _finish_block_trials(folder, "P01", 1)
+    with EventLog.open(folder.root, "P01") as log:
+        state = replay(log.events())
+        record_questionnaire_started(log, state, 1, "FS", "trust_mini", ["trust_reliable", "trust_competent"], 9)
+        record_answers(log, state, 1, "FS", "trust_mini", {"trust_reliable": 2})
+    client, entry, log, state = _open(folder, "block-1", "P01", "FS")
+    assert [f.name for f in entry.form.fields] == ["trust_competent", *SAFETY_ITEMS]
+    n0 = len(_events(folder))
+    started = [e.data["questionnaire"] for e in _events(folder) if e.type == "questionnaire_started"]
+    assert started == ["trust_mini", "safety_mini"]  # the logged order is kept, not drawn again
+    r = _post(client, entry.token, "trust_competent=4&safety_felt_safe=5&safety_controlled=6")
+    log.close()
+    assert r.status_code == 200
+    assert [e.data["answers"] for e in _events(folder)[n0:]] == [{"trust_competent": 4},
+                                                                {"safety_felt_safe": 5, "safety_controlled": 6}]
+    assert stored(replay(_events(folder)), "block-1", folder.loaded.questionnaires)
