@@ -29,7 +29,12 @@ SLOTS = ("centre", "left", "right")
 
 
 def _reason_kind(text: str) -> str:
-    """The stage a dropped candidate's first reason names ("pick", "pre-grasp", "delivery", ...)."""
+    """The stage a dropped candidate's first reason names ("pick", "pre-grasp", "delivery", ...;
+    "unpickable" for one ruled out for every receiver without a check)."""
+    from pipeline.robot.reach import UNPICKABLE_REASON
+
+    if text == UNPICKABLE_REASON:
+        return "unpickable"
     return text.split(";")[0].split(":")[0].replace("flipped ", "").strip()
 
 
@@ -91,6 +96,7 @@ def main() -> None:
         "failure_stages": dict(collections.Counter(x["failure_stage"] for x in rows if not x["success"])),
         "dropped_candidate_reasons": dict(dropped),
         "reach_checks_median": statistics.median(x["reach_checks"] or 0 for x in rows),
+        "reach_checks_max": max(x["reach_checks"] or 0 for x in rows),
         "reasoning_ms_median": 1e3 * statistics.median(reasoning),
         "reasoning_ms_mean": 1e3 * statistics.fmean(reasoning),
         "reasoning_ms_p95": 1e3 * float(np.percentile(reasoning, 95)),

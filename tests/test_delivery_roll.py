@@ -16,7 +16,7 @@ from pipeline.objects import build_object_mesh, load_catalogue
 from pipeline.perception.keypoints import ReceiverKeypoints
 from pipeline.records import Constraints, HandPose
 from pipeline.robot.execution import HandoverRunner, HandoverTask, resting_pose
-from pipeline.robot.grasp_choice import MAX_REACH_CHECKS, choose_grasp
+from pipeline.robot.grasp_choice import choose_grasp
 from pipeline.robot.simulated_trial import make_scene, surface_height
 
 # A seated right-handed receiver (a simulated participant's pose) for whom none of the
@@ -54,7 +54,7 @@ def _choose(lab, pan, options: DeliveryOptions):
 @pytest.mark.slow
 def test_turned_presentation_makes_the_pan_deliverable(lab, pan):
     _, fixed = _choose(lab, pan, DeliveryOptions(roll_search_deg=0.0))
-    assert fixed.T_object_grasp is None and len(fixed.unreachable) == MAX_REACH_CHECKS
+    assert fixed.T_object_grasp is None and fixed.exhausted
     pose, choice = _choose(lab, pan, DeliveryOptions())
     assert choice.T_object_grasp is not None and choice.delivery_roll_rad != 0.0
     # FS's own preference among the grasps the arm can now execute: the first it would pick

@@ -16,7 +16,7 @@ from pipeline.perception.keypoints import ReceiverKeypoints
 from pipeline.records import Constraints
 from pipeline.robot.collision import HandVolume
 from pipeline.robot.execution import HandoverFailure, HandoverRunner, HandoverTask, resting_pose
-from pipeline.robot.grasp_choice import MAX_REACH_CHECKS, choose_grasp
+from pipeline.robot.grasp_choice import choose_grasp
 from pipeline.robot.simulated_trial import make_scene, surface_height
 
 # A seated left-handed receiver (a simulated participant's pose) whose hand, held out at the
@@ -79,7 +79,7 @@ def test_lift_goes_away_from_the_hand_when_straight_up_is_too_close(lab, hammer,
     with pytest.raises(HandoverFailure, match="pick: no straight approach and lift"):
         HandoverRunner(None, lab, scene).choose_key_poses(task, home)
     _, straight_only = _choice(lab, hammer)
-    assert straight_only.T_object_grasp is None and len(straight_only.unreachable) == MAX_REACH_CHECKS
+    assert straight_only.T_object_grasp is None and straight_only.exhausted
 
 
 @pytest.mark.slow

@@ -27,7 +27,10 @@ class GraspChoice:
     `n_from_below` counts candidates excluded because they approach from under the
     object where it rests. `delivery_roll_rad` is the turn about the hand axis, after the
     delivery pose's roll policy, at which the reachability check found the chosen grasp
-    deliverable (0: the policy's own roll); the chain delivers with it. Times in seconds.
+    deliverable (0: the policy's own roll); the chain delivers with it. Candidates no
+    receiver could make reachable (`pipeline.robot.reach.pickable`) are dropped along the
+    way without a check, with `UNPICKABLE_REASON`, and do not count against the budget.
+    Times in seconds.
     """
 
     object_id: str
@@ -66,7 +69,9 @@ class GraspChoice:
     @property
     def exhausted(self) -> bool:
         """True when the reachability checks ran out before finding a reachable grasp."""
-        return len(self.unreachable) >= MAX_REACH_CHECKS
+        from pipeline.robot.reach import charged_drops
+
+        return charged_drops(self.unreachable) >= MAX_REACH_CHECKS
 
 
 def choose_grasp(
@@ -95,7 +100,7 @@ def choose_grasp(
     from pipeline.grasp.candidates import object_candidates
     from pipeline.hand.predictor import DEFAULT_PREDICTOR
     from pipeline.hand.prior import hand_region_for
-    from pipeline.robot.reach import ReachChecker, from_below, reachable_selection
+    from pipeline.robot.reach import ReachChecker, charged_drops, from_below, pickable, reachable_selection
 
     options = SelectionOptions(policy=policy, seed=seed, max_opening_m=lab.gripper.max_opening_m)
     t0 = time.perf_counter()
@@ -121,12 +126,13 @@ def choose_grasp(
     if constraints.reachability:
         sel, _, dropped = reachable_selection(
             select, selection_arrays(gp, hand, constraints, options), order_for(gp, constraints, options),
-            lambda i: checker(T_all[i], i), max_checks=MAX_REACH_CHECKS, mask=~below)
+            lambda i: checker(T_all[i], i), max_checks=MAX_REACH_CHECKS, mask=~below,
+            free=~pickable(lab, scene, T_world_object_pick, T_all))
     else:
         sel, dropped = select(None), []
     selection_s = time.perf_counter() - t0
     chosen = sel.selected
-    if len(dropped) >= MAX_REACH_CHECKS:
+    if charged_drops(dropped) >= MAX_REACH_CHECKS:
         chosen = None
     return GraspChoice(
         object_id=spec.id, condition=condition, constraints=constraints, policy=policy, seed=seed,

@@ -12,7 +12,9 @@ then a recorded plan failure.
 """
 from __future__ import annotations
 
+import hashlib
 import time
+from collections import OrderedDict
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -92,6 +94,56 @@ class ReachChecker:
             self.scene.set_opening(self.lab.gripper.max_opening_m)
 
 
+_PICKABLE: OrderedDict[bytes, np.ndarray] = OrderedDict()
+
+
+def pickable(lab, scene: CollisionScene, T_world_object_pick: np.ndarray, T_object_grasp: np.ndarray) -> np.ndarray:
+    """Candidates (N,) that the pick does not rule out for every receiver alike.
+
+    True where the grasp or its parallel-jaw twin has a collision-free IK branch (table,
+    posts, the arm itself, the workspace box; open gripper, nothing held) at both the
+    pre-grasp and the grasp. The receiver's hand only adds obstacles, so a candidate False
+    here fails the runner's key-pose search for any receiver and delivery: masking it out
+    changes no choice, but spares the per-trial checks and their budget. The IK of every
+    candidate is solved pose by pose (the solver's API) and checked in one batch; the
+    answer is remembered per lab, resting pose and candidate set.
+    """
+    from pipeline.delivery.frames import make_T, rot_z
+    from pipeline.robot.execution import HandoverRunner
+    from pipeline.robot.kinematics import ik_wrapped
+
+    T = np.asarray(T_object_grasp, float).reshape(-1, 4, 4)
+    T_pick = np.asarray(T_world_object_pick, float)
+    key = hashlib.sha1(T_pick.tobytes() + T.tobytes() + lab.model_dump_json().encode()).digest()
+    hit = _PICKABLE.get(key)
+    if hit is not None:
+        _PICKABLE.move_to_end(key)
+        return hit.copy()
+    hand = scene.hand
+    scene.set_hand(None)
+    try:
+        runner = HandoverRunner(None, lab, scene)
+        runner._reset_hold()
+        flips = np.stack([np.eye(4), make_T(rot_z(np.pi))])
+        T_grasp = T_pick @ T[:, None] @ flips  # (N, 2, 4, 4) the grasp and its twin at the pick
+        T_pre = T_grasp @ make_T(None, (0, 0, -lab.handover.pregrasp_distance_m))
+        poses = np.stack([T_pre, T_grasp], axis=2).reshape(-1, 4, 4)  # (N * 2 * 2): pre, grasp per variant
+        sols = [ik_wrapped(runner._flange(Tp), runner.limits, tol=1e-5) for Tp in poses]
+        owner = np.repeat(np.arange(len(poses)), [len(w) for w in sols])
+        ok = np.zeros(len(poses), bool)
+        if len(owner):
+            valid = runner._valid_many(np.vstack([w for w in sols if len(w)]), 0.0)
+            np.logical_or.at(ok, owner, valid)
+        ok = ok.reshape(len(T), 2, 2)
+        out = np.any(ok[:, :, 0] & ok[:, :, 1], axis=1)
+    finally:
+        scene.set_hand(hand)
+    _PICKABLE[key] = out
+    if len(_PICKABLE) > 128:
+        _PICKABLE.popitem(last=False)
+    return out.copy()
+
+
 def from_below(T_world_object_pick: np.ndarray, T_object_grasp: np.ndarray, max_up: float = 0.5) -> np.ndarray:
     """Candidates (N,) whose approach axis at the pick points up more than `max_up` (sine of the
     elevation): the gripper would have to come from under the object's support."""
@@ -127,43 +179,66 @@ def select_reachable(select, check, max_checks: int = 100, mask: np.ndarray | No
     return sel, mask, dropped
 
 
-def walk_reachable(order, check, max_checks: int = 100) -> tuple[int | None, list[tuple[int, str]]]:
+#: The reason recorded for a candidate `pickable` rules out (dropped without a check).
+UNPICKABLE_REASON = "pick: no collision-free IK at the pre-grasp and the grasp in either variant, whatever the receiver"
+
+
+def walk_reachable(order, check, max_checks: int = 100, free: np.ndarray | None = None
+                   ) -> tuple[int | None, list[tuple[int, str]]]:
     """Walk the selection's order (candidate indices) until a reachable one: (index or None, dropped).
 
     `check(i)` -> (ok, reason) decides; the walk stops after `max_checks` unreachable
-    candidates. `dropped` lists (index, reason) in the order they were found.
+    candidates. Candidates where `free` is True are known unreachable: dropped with
+    `UNPICKABLE_REASON`, neither checked nor counted. `dropped` lists (index, reason) in
+    the order they were found.
     """
     dropped: list[tuple[int, str]] = []
-    for i in np.asarray(order, int)[:max_checks].tolist():
+    charged = 0
+    for i in np.asarray(order, int).tolist():
+        if charged >= max_checks:
+            break
+        if free is not None and free[i]:
+            dropped.append((i, UNPICKABLE_REASON))
+            continue
         ok, why = check(i)
         if ok:
             return i, dropped
         dropped.append((i, why))
+        charged += 1
     return None, dropped
 
 
-def reachable_selection(select, arrays_for, order_for, check, max_checks: int = 100, mask: np.ndarray | None = None):
+def charged_drops(dropped) -> int:
+    """How many of the dropped (id or index, reason) were checked (counted against the budget)."""
+    return sum(1 for _, why in dropped if why != UNPICKABLE_REASON)
+
+
+def reachable_selection(select, arrays_for, order_for, check, max_checks: int = 100, mask: np.ndarray | None = None,
+                        free: np.ndarray | None = None):
     """`select_reachable`'s answer from the selection's order, computed once and walked.
 
     `arrays_for(mask)` -> the selection's arrays (`pipeline.grasp.select.choose`),
     `order_for(arrays, limit)` -> its order (`selection_order`), `select(mask)` -> the
     Selection record, built once at the end with the unreachable candidates masked out
-    (all but the last when the checks ran out, as the lazy loop leaves it). Returns the
+    (all but the last when the checks ran out, as the lazy loop leaves it). `free` marks
+    candidates known unreachable without a check (`walk_reachable`). Returns the
     Selection, the mask and (candidate id, reason) of the candidates found unreachable.
     """
     arr = arrays_for(mask)
     n = len(arr.valid)
     mask = np.ones(n, bool) if mask is None else np.asarray(mask, bool).copy()
-    order = order_for(arr, max_checks)
-    chosen, dropped = walk_reachable(order, check, max_checks)
+    n_free = 0 if free is None else int(np.count_nonzero(np.asarray(free, bool) & mask))
+    order = order_for(arr, max_checks + n_free)
+    chosen, dropped = walk_reachable(order, check, max_checks, free)
+    exhausted = chosen is None and charged_drops(dropped) >= max_checks
     final = mask.copy()
-    for i, _ in (dropped[:-1] if len(dropped) >= max_checks else dropped):
+    for i, _ in (dropped[:-1] if exhausted else dropped):
         final[i] = False
     sel = select(final)
-    expected = dropped[-1][0] if chosen is None and len(dropped) >= max_checks else chosen
+    expected = dropped[-1][0] if exhausted else chosen
     if sel.selected_index != expected:
         raise RuntimeError(f"selection order disagrees with the selection: {sel.selected_index} != {expected}")
-    for i, _ in dropped[-1:] if len(dropped) >= max_checks else ():
+    for i, _ in dropped[-1:] if exhausted else ():
         final[i] = False
     ids = [sel.candidates[i].id for i, _ in dropped] if dropped else []
     return sel, final, [(g, why) for g, (_, why) in zip(ids, dropped)]
