@@ -52,6 +52,12 @@ class PathSegment:
     opening_m: float
 
 
+def _lift(keys, lift_height_m: float) -> tuple[float, float, float]:
+    """The lift's displacement (world) as the runner recorded it; straight up when it did not."""
+    d = getattr(keys, "lift_world_m", None)
+    return (0.0, 0.0, lift_height_m) if d is None else tuple(float(x) for x in d)
+
+
 def executed_segments(res, lab) -> list[PathSegment]:
     """The commanded joint path of a trial's execution, stage by stage, up to the stage that failed."""
     from pipeline.delivery.frames import inv_T, make_T, rot_z
@@ -71,7 +77,7 @@ def executed_segments(res, lab) -> list[PathSegment]:
     T_del_w = np.asarray(target.T_world_object, float) @ T_og
     targets = {
         "approach": T_bw @ T_pick @ T_og,
-        "lift": T_bw @ make_T(None, (0, 0, h.lift_height_m)) @ T_pick @ T_og,
+        "lift": T_bw @ make_T(None, _lift(keys, h.lift_height_m)) @ T_pick @ T_og,
         "final_approach": T_bw @ T_del_w,
         "retreat_move": T_bw @ make_T(None, h.retreat_distance_m * np.asarray(keys.approach_from_world)) @ T_del_w,
     }
