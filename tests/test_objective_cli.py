@@ -100,6 +100,21 @@ def test_the_rebuilt_path_is_the_one_the_simulated_robot_followed(harness_trial)
     assert len(Q) > 500 and worst < 1e-9
 
 
+def test_the_rebuilt_lift_follows_the_recorded_displacement(harness_trial):
+    from pipeline.evaluation.harness import executed_segments
+    from pipeline.robot.kinematics import fk
+
+    res, lab, _ = harness_trial
+    keys = res.execution.key_poses
+    T_fg, T_wb = lab.gripper.T_flange_grasp(), lab.T_world_base()
+    tool = lambda q: (T_wb @ fk(np.asarray(q)) @ T_fg)[:3, 3]  # noqa: E731
+    for d in (None, (0.06, -0.04, 0.12)):
+        moved = replace(res, execution=replace(res.execution, key_poses=replace(keys, lift_world_m=d)))
+        lift = executed_segments(moved, lab)[2]
+        want = np.array((0.0, 0.0, lab.handover.lift_height_m) if d is None else d)
+        assert np.allclose(tool(lift.Q[-1]) - tool(lift.Q[0]), want, atol=1e-4)
+
+
 def test_a_result_logged_before_the_checks_existed_still_loads(harness_trial):
     from pipeline.handover import TrialResult
     from pipeline.jsonable import from_jsonable, to_jsonable
