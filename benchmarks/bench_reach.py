@@ -6,8 +6,9 @@ slots in turn) runs through the chain on the simulated UR5e (`deliver_object`, c
 FS). Reported: the success share, the plan-failure share (no reachable grasp among the
 checked candidates, or a motion plan that fails), every failure's stage and reason, the
 reasons of the candidates dropped as unreachable, and the reasoning time per trial (hand
-prediction + selection + reachability: the chain's `grasp` timing, candidate caches warm,
-one BLAS thread). Writes benchmarks/results/reach.json (or `--out`).
+prediction + selection + reachability: the chain's `grasp` timing, with the per-object caches
+a running study has warm: candidates, and per slot the grasps no receiver can make pickable,
+whose one-off cost is reported; one BLAS thread). Writes benchmarks/results/reach.json (or `--out`).
 
     nice -n 5 python benchmarks/bench_reach.py [--receivers 6] [--objects pan,mug] [--out FILE]
 """
@@ -45,7 +46,10 @@ def main() -> None:
     from pipeline.backends import deliver_object
     from pipeline.grasp import object_candidates
     from pipeline.lab import load_lab
-    from pipeline.objects import load_catalogue
+    from pipeline.objects import build_object_mesh, load_catalogue
+    from pipeline.robot.execution import resting_pose
+    from pipeline.robot.reach import pickable
+    from pipeline.robot.simulated_trial import make_scene, surface_height
     from study.simulated import draw_body
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -56,8 +60,20 @@ def main() -> None:
     a = ap.parse_args()
     lab, cat = load_lab(), load_catalogue()
     objects = a.objects.split(",") if a.objects else list(cat.ids)
+    t_warm = time.perf_counter()
     for oid in objects:  # warm: candidate caches, as a running study has them
         object_candidates(cat[oid])
+    candidates_s = time.perf_counter() - t_warm
+    t_warm = time.perf_counter()
+    scene = make_scene(lab)
+    for oid in objects:  # and the per object and slot mask of grasps no receiver can make pickable
+        om = build_object_mesh(cat[oid])
+        V, F = np.asarray(om.mesh.vertices, float), np.asarray(om.mesh.faces)
+        for name in SLOTS:
+            s = lab.slot(name)
+            pickable(lab, scene, resting_pose(V, F, s.xy, np.radians(s.yaw_deg), surface_height(lab, s)),
+                     object_candidates(cat[oid]).grasps.T)
+    pickable_s = time.perf_counter() - t_warm
     rows = []
     t_all = time.perf_counter()
     for r in range(a.receivers):
@@ -110,6 +126,7 @@ def main() -> None:
         "machine": {"python": platform.python_version(), "cpus": os.cpu_count(), "platform": platform.platform(),
                     "load_average_1min": os.getloadavg()[0]},
         "total_s": total,
+        "warm_up_s": {"candidates": candidates_s, "pickable_per_object_and_slot": pickable_s / (len(objects) * len(SLOTS))},
         "summary": summary,
         "trials": rows,
     }

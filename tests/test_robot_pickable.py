@@ -108,3 +108,30 @@ def test_the_budget_goes_to_grasps_a_receiver_could_change(lab, toothbrush, monk
     assert set(blind_why) <= {g for g, _ in choice.unreachable}
     assert set(free) & set(blind_why)
     assert all("delivery" not in blind_why[g] for g in set(free) & set(blind_why))
+
+
+@pytest.mark.slow
+def test_turns_are_skipped_only_for_grasps_no_turn_can_make_reachable(lab, toothbrush, hand, monkeypatch):
+    from pipeline.robot.reach import ReachChecker
+
+    spec, V, F, T_pick = toothbrush
+    T_all = object_candidates(spec).grasps.T
+    pose = compute_delivery_pose(RECEIVER, robot_position=lab.T_world_base()[:3, 3])
+    keep = np.flatnonzero(pickable(lab, make_scene(lab), T_pick, T_all) & ~from_below(T_pick, T_all))[:40]
+    fast = ReachChecker(lab, make_scene(lab), V, F, T_pick, pose, hand)
+    skipped = []
+    real = ReachChecker._pick_possible
+
+    def pick_possible(self, T):
+        if self is not fast:
+            return True  # the full search: every turn tried
+        ok = real(self, T)
+        skipped.append(not ok)
+        return ok
+
+    monkeypatch.setattr(ReachChecker, "_pick_possible", pick_possible)
+    full = ReachChecker(lab, make_scene(lab), V, F, T_pick, pose, hand)
+    assert len(fast.offsets) > 1
+    for i in keep:
+        assert fast(T_all[i])[0] == full(T_all[i])[0], i
+    assert any(skipped)  # the shortcut was taken for some, and changed no answer

@@ -486,8 +486,18 @@ class HandoverRunner:
         self._set_held(None, None)
         self._set_opening(self.lab.gripper.max_opening_m)
 
-    def _choose_variant(self, task: HandoverTask, q_home: np.ndarray, flip: bool, reasons: list[str]) -> KeyPoses | None:
-        """Key poses for the grasp (or its twin turned about the approach axis), or None with a reason."""
+    def pick_possible(self, task: HandoverTask, q_home: np.ndarray) -> bool:
+        """Whether the grasp or its twin can be picked (pre-grasp, straight approach, a straight
+        lift) in the scene as it is, the delivery not looked at: the pick half of `choose_key_poses`."""
+        try:
+            return any(self._choose_variant(task, q_home, flip, [], pick_only=True) for flip in (False, True))
+        finally:
+            self._reset_hold()
+
+    def _choose_variant(self, task: HandoverTask, q_home: np.ndarray, flip: bool, reasons: list[str],
+                        pick_only: bool = False) -> KeyPoses | bool | None:
+        """Key poses for the grasp (or its twin turned about the approach axis), or None with a reason
+        (`pick_only`: True once the pick's poses and straight moves are found)."""
         h, tgt = self.h, task.target
         n = -np.asarray(tgt.approach_direction_world, float)  # palm normal after the roll policy
         clear = h.min_hand_clearance_m + PLANNING_MARGIN_M
@@ -515,7 +525,7 @@ class HandoverRunner:
         self._set_opening(opening)
         lifts = [x for x in lifts if self._any_valid_ik(x[2], clear)] if pick_ok else []
         lift_ok = bool(lifts)
-        del_ok = lift_ok and self._any_valid_ik(T_del, 0.0, touch=True)
+        del_ok = lift_ok and (pick_only or self._any_valid_ik(T_del, 0.0, touch=True))
         self._reset_hold()
         if not lift_ok:
             reasons.append(f"{tag}pick: no straight approach and lift free of collisions")
@@ -541,6 +551,8 @@ class HandoverRunner:
         if found is None:
             reasons.append(f"{tag}pick: no straight approach and lift free of collisions")
             return None
+        if pick_only:
+            return True
         self._set_held(task, T_grasp_object)
         self._set_opening(opening)
         dels = ik_all(self._flange(T_del), self.limits, found[2])

@@ -70,12 +70,30 @@ class ReachChecker:
                     return True, None
                 if k == 0:
                     first = why
+                    if len(self.poses) > 1 and not self._pick_possible(np.asarray(T_object_grasp, float)):
+                        return False, why  # no turn of the hand helps a grasp the arm cannot even pick
             if len(self.offsets) > 1:
                 first += f" (also at {len(self.offsets) - 1} other turns about the hand axis)"
             return False, first
         finally:
             self.time_s += time.perf_counter() - t0
             self.checked += 1
+
+    def _pick_possible(self, T_og: np.ndarray) -> bool:
+        """The pick half of the key-pose search with no receiver in the scene. The hand only adds
+        obstacles and a turn about its axis moves neither the palm centre (where the lift
+        turns away from) nor the object at the pick, so False here is False at every turn."""
+        from pipeline.delivery.target import delivery_target
+        from pipeline.robot.execution import HandoverTask
+
+        target = delivery_target(self.pose, self.hand, T_og, self.lab.T_world_base())
+        self.scene.set_hand(None)
+        try:
+            return self.runner.pick_possible(HandoverTask(T_og, self.vertices, self.faces, self.T_pick, target),
+                                             self.home)
+        finally:
+            self.scene.set_held(None, None, None)
+            self.scene.set_opening(self.lab.gripper.max_opening_m)
 
     def _check(self, T_og: np.ndarray, pose) -> tuple[bool, str | None]:
         from pipeline.delivery.target import delivery_target
