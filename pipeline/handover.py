@@ -292,6 +292,9 @@ class Handover:
                 last = choice.unreachable[-1][1] if choice.unreachable else ""
                 return result("plan", f"plan: none of the {MAX_REACH_CHECKS} grasps the selection chose in turn "
                                       f"is reachable (last: {last})", "planning")
+            if choice.unreachable:  # every feasible grasp was dropped as unreachable before the budget ran out
+                return result("plan", f"plan: none of the {len(choice.unreachable)} feasible grasps is reachable "
+                                      f"(last: {choice.unreachable[-1][1]})", "planning")
             return result("grasp", f"grasp: no feasible grasp ({choice.status})", "planning")
 
         t0 = time.perf_counter()

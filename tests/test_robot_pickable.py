@@ -135,3 +135,14 @@ def test_turns_are_skipped_only_for_grasps_no_turn_can_make_reachable(lab, tooth
     for i in keep:
         assert fast(T_all[i])[0] == full(T_all[i])[0], i
     assert any(skipped)  # the shortcut was taken for some, and changed no answer
+
+
+def test_a_trial_whose_feasible_grasps_are_all_unreachable_is_a_plan_failure(lab, monkeypatch):
+    from pipeline.backends import deliver_object
+
+    # every candidate ruled out at the pick: fewer drops than the budget, none reachable
+    monkeypatch.setattr("pipeline.robot.reach.pickable", lambda lab, scene, T_pick, T: np.zeros(len(T), bool))
+    trial, _ = deliver_object(lab, load_catalogue(), "toothbrush", RECEIVER, "FS", seed=1, slot="right")
+    g = trial.grasp
+    assert g.T_object_grasp is None and not g.exhausted and g.unreachable
+    assert trial.failure_stage == "plan" and trial.failure.startswith(f"plan: none of the {len(g.unreachable)} feasible")
