@@ -22,6 +22,8 @@ FILLER_PHRASES = tuple(_WORDS.filler_phrases)
 VOCATIVES = frozenset(_WORDS.vocatives)
 #: A clause starting after one of these replaces what came before (the earlier mentions are ruled out).
 CORRECTION_MARKERS = tuple(_WORDS.correction_markers)
+#: The same, said only after a pause (a comma): "the hammer, hang on, the wrench".
+PAUSE_CORRECTION_MARKERS = tuple(_WORDS.pause_correction_markers)
 #: Words that open a negated span ("not the knife", "don't want the mug").
 NEGATION_CUES = tuple(_WORDS.negation_cues)
 #: Words that close a negated span and start a new positive one.
@@ -160,6 +162,8 @@ def _split_corrections(text: str) -> tuple[str, list[str]]:
     text = re.sub(rf"(?<=\w)\s+(?:,\s+)?no\s+(?:,\s+)?(?=(?:{dets})\b)", " , no wait , ", text)
     dropped: list[str] = []
     pattern = r"(?:^|\s,\s|\s)(?:" + "|".join(re.escape(m) for m in CORRECTION_MARKERS) + r")\s,?\s?"
+    if PAUSE_CORRECTION_MARKERS:
+        pattern += r"|\s,\s(?:" + "|".join(re.escape(m) for m in PAUSE_CORRECTION_MARKERS) + r")\s,?\s?"
     parts = re.split(pattern, f" {text} ")
     parts = [p.strip(" ,") for p in parts]
     kept = [p for p in parts if p]

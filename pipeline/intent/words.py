@@ -57,6 +57,7 @@ class WordLists(_Model):
     filler_phrases: list[str]
     vocatives: list[str]
     correction_markers: list[str]
+    pause_correction_markers: list[str] = Field(default_factory=list)
     negation_cues: list[str]
     negation_end: list[str]
     carriers: list[str] = Field(min_length=1)
@@ -64,7 +65,8 @@ class WordLists(_Model):
     held_part_words: list[str] = Field(min_length=1)
     examples: WordExamples = Field(default_factory=WordExamples)
 
-    _lists = ("fillers", "filler_phrases", "vocatives", "correction_markers", "negation_cues", "negation_end",
+    _lists = ("fillers", "filler_phrases", "vocatives", "correction_markers", "pause_correction_markers",
+              "negation_cues", "negation_end",
               "carrier_openers", "held_part_words")
 
     @field_validator(*_lists)
@@ -85,7 +87,7 @@ class WordLists(_Model):
     def carrier_pattern(self) -> re.Pattern[str]:
         """The carrier phrases as one pattern anchored at the start of the request."""
         openers = "|".join(re.escape(o) + " " for o in self.carrier_openers)
-        return re.compile(rf"^(?:{openers})?(?:" + "|".join(self.carriers) + r")\b\s*")
+        return re.compile(rf"^(?:{openers})*(?:" + "|".join(self.carriers) + r")\b\s*")
 
     def held_part_alternation(self) -> str:
         """The part words as a regular-expression group, not followed by "off"/"out"

@@ -14,6 +14,10 @@ vocatives: [love, dear, mate, pal, buddy, darling, sweetheart, pet, hun, honey, 
 # A clause after one of these replaces what came before (earlier mentions are ruled out).
 # Longer markers first: "no wait" before "wait".
 correction_markers: [no wait, sorry i mean, i mean, sorry, actually, no no, wait, oops, rather]
+# The same, but only between pauses (commas, dashes, "..."): "the hammer, hang on, the
+# wrench" corrects; "something to hold on to" does not.
+pause_correction_markers: [no hang on, hang on, hold on, scratch that, i meant, make that, on second thought,
+                           on second thoughts, change of plan, no sorry, wait no, no actually, let me think]
 
 # Words that open a negated span ("not the knife", "don't want the mug") ...
 negation_cues: ["not", "don't want", "do not want", "don't need", "do not need", "don't give me", "no",
@@ -56,7 +60,7 @@ carriers:
   - '(?:grab|chuck|toss|fetch|pass|give|hand|get|bring) (?:me|us)'
   - '(?:can|could|may) i borrow'
   - 'lend me'
-# Words before a carrier that say nothing ("so", "okay", "robot").
+# Words before a carrier that say nothing ("so", "okay", "robot"), one or several ("okay so").
 carrier_openers: [so, and, ok, okay, well, hey, robot]
 
 # Part names in "i'll hold it by the handle", "by its neck": how it will be held, not
@@ -69,6 +73,9 @@ examples:
     - {said: "the cup, sorry, the mug", positive: "the mug", ruled_out: ["the cup"]}
     - {said: "the knife no the scissors", positive: "the scissors", ruled_out: ["the knife"]}
     - {said: "the pan, actually the spatula", positive: "the spatula", ruled_out: ["the pan"]}
+    - {said: "the hammer... hang on... the wrench", positive: "the wrench", ruled_out: ["the hammer"]}
+    - {said: "the mug, make that the bottle", positive: "the bottle", ruled_out: ["the mug"]}
+    - {said: "something to hold on to", positive: "something to hold on to", ruled_out: []}
   negations:
     - {said: "not the knife, the scissors", positive: "the scissors", ruled_out: ["the knife"]}
     - {said: "I don't want the mug, give me the bottle", positive: "give me the bottle", ruled_out: ["the mug"]}
@@ -81,6 +88,7 @@ examples:
   carriers:
     - {said: "can you pass me the drill", content: "the drill"}
     - {said: "okay, I'd like to cut some paper", content: "cut some paper"}
+    - {said: "okay so I'd like to cut some paper", content: "cut some paper"}
     - {said: "could I borrow the scissors", content: "the scissors"}
     - {said: "I'm cooking an omelette", content: "cooking an omelette"}
   held_parts:
