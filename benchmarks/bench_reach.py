@@ -92,6 +92,9 @@ def main() -> None:
                 "reach_checks": None if g is None else g.reach_checks,
                 "dropped": dict(collections.Counter(_reason_kind(w) for _, w in g.unreachable)) if g else {},
                 "reasoning_s": trial.timings_s.get("grasp"), "wall_s": wall,
+                "roll_deg": None if g is None else round(float(np.degrees(g.delivery_roll_rad)), 1),
+                "lift_away": None if trial.execution is None or trial.execution.key_poses is None
+                else trial.execution.key_poses.lift_world_m is not None,
             })
             print(f"{r} {oid:11s} {slot:6s} {'ok ' if trial.success else 'FAIL'} checks={rows[-1]['reach_checks']} "
                   f"{1e3 * (rows[-1]['reasoning_s'] or 0):.0f} ms {rows[-1]['failure'] or ''}", flush=True)
@@ -117,6 +120,8 @@ def main() -> None:
         "reasoning_ms_mean": 1e3 * statistics.fmean(reasoning),
         "reasoning_ms_p95": 1e3 * float(np.percentile(reasoning, 95)),
         "reasoning_ms_max": 1e3 * max(reasoning),
+        "trials_delivered_at_a_turn": sum(bool(x["roll_deg"]) for x in rows),
+        "trials_lifted_away_from_the_hand": sum(bool(x["lift_away"]) for x in rows),
         "per_object_success": per_object,
     }
     out = {
