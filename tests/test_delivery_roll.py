@@ -109,3 +109,25 @@ def test_no_turn_for_a_hand_that_is_where_it_is(lab):
     assert roll_offsets(static, hand).tolist() == [0.0]
     assert roll_offsets(compute_delivery_pose(PAN_RECEIVER, DeliveryOptions(roll_search_deg=0.0),
                                               robot_position=(0.0, 0.0, 0.735)), hand).tolist() == [0.0]
+
+
+@pytest.mark.slow
+def test_the_chain_delivers_at_the_turn_and_the_record_keeps_it(lab):
+    import json
+
+    from pipeline.backends import deliver_object
+    from pipeline.handover import TrialResult
+    from pipeline.jsonable import from_jsonable, to_jsonable
+    from pipeline.robot.grasp_choice import rerun_grasp_choice
+
+    cat = load_catalogue()
+    trial, _ = deliver_object(lab, cat, "pan", PAN_RECEIVER, "FS", seed=0)
+    assert trial.success, trial.failure
+    assert trial.grasp.delivery_roll_rad != 0.0
+    assert trial.delivery.roll_offset_rad == trial.grasp.delivery_roll_rad
+    # the target the robot delivered to is the turned presentation
+    turned = delivery_target(trial.delivery, trial.grasp.hand, trial.grasp.T_object_grasp, lab.T_world_base())
+    assert trial.target.T_world_hand == pytest.approx(turned.T_world_hand)
+    back = from_jsonable(TrialResult, json.loads(json.dumps(to_jsonable(trial))))
+    assert back.delivery.roll_offset_rad == trial.delivery.roll_offset_rad
+    assert rerun_grasp_choice(back.grasp, cat["pan"]) == trial.grasp.selected_id
