@@ -253,7 +253,7 @@ def main() -> int:
     authors = {a: summarise([every[i] for i in idx], [all_results[i] for i in idx]) for a, idx in sorted(by_author.items())}
     if len(authors) > 1:
         idx = [i for v in by_author.values() for i in v]
-        authors["all authors pooled"] = summarise([every[i] for i in idx], [all_results[i] for i in idx])
+        authors["pooled"] = summarise([every[i] for i in idx], [all_results[i] for i in idx])
     extra = [name for name in sets if held_out(name)]
     if args.clean:
         idx = [i for name in args.clean for i in sets[name] if every[i].get("repeat_of") is None]
