@@ -74,3 +74,15 @@ def test_the_shipped_calibration_loads_and_leaves_lexical_decisions_alone():
     assert (it.object, it.decided_by, it.confidence) == ("wrench", "one_named", 0.97)
     it = g.ground("I want to cut paper", ["scissors", "knife", "mug"])
     assert it.object == "scissors" and any("calibrated p=" in t for t in it.trace)
+
+
+def test_the_intent_with_its_trace_round_trips_and_an_older_record_still_reads():
+    from pipeline.intent.records import Intent
+    from pipeline.jsonable import from_jsonable
+
+    it = grounder().ground("not the knife, the scissors", ["knife", "scissors", "mug"])
+    d = json.loads(json.dumps(to_jsonable(it)))
+    assert from_jsonable(Intent, d) == it
+    del d["decided_by"], d["trace"]  # a session logged before these fields existed
+    old = from_jsonable(Intent, d)
+    assert (old.object, old.decided_by, old.trace) == ("scissors", "", ())
