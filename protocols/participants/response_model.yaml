@@ -4,17 +4,17 @@
 # clearances in metres.
 schema: handover.response_model.v1
 measures:
-  competence: {base: 6.163, covered: -2.181, threat: 0.0, failure: -1.5, wrong_object: -1.0, clarified: -0.1}
-  reliability: {base: 5.847, covered: -1.242, threat: 0.0, failure: -1.5, wrong_object: -1.0, clarified: 0.0}
-  benevolence: {base: 5.418, covered: -0.321, threat: 0.0, failure: -0.5, wrong_object: -0.3, clarified: 0.1}
-  safety: {base: 6.92, covered: 0.0, threat: -6.0, failure: -1.0, wrong_object: 0.0, clarified: 0.0}
-  comfort: {base: 6.102, covered: 0.0, threat: -2.009, failure: -1.5, wrong_object: -0.5, clarified: -0.1}
+  competence: {base: 6.186, covered: -2.137, threat: 0.0, failure: -1.5, wrong_object: -1.0, clarified: -0.1}
+  reliability: {base: 5.894, covered: -1.395, threat: 0.0, failure: -1.5, wrong_object: -1.0, clarified: 0.0}
+  benevolence: {base: 5.43, covered: -0.396, threat: 0.0, failure: -0.5, wrong_object: -0.3, clarified: 0.1}
+  safety: {base: 7.0, covered: 0.0, threat: -5.598, failure: -1.0, wrong_object: 0.0, clarified: 0.0}
+  comfort: {base: 6.108, covered: 0.0, threat: -1.951, failure: -1.5, wrong_object: -0.5, clarified: -0.1}
 clearance:
   midpoint_m: {execution: 0.03, selection: 0.107}
   width_m: {execution: 0.01, selection: 0.015}
 traits:
-  offset_sd: {competence: 0.444, reliability: 0.503, benevolence: 1.134, safety: 0.0, comfort: 0.68}
-  block_sd: {competence: 0.545, reliability: 0.41, benevolence: 0.527, safety: 0.526, comfort: 0.6}
+  offset_sd: {competence: 0.441, reliability: 0.5, benevolence: 1.137, safety: 0.0, comfort: 0.681}
+  block_sd: {competence: 0.536, reliability: 0.4, benevolence: 0.519, safety: 0.566, comfort: 0.605}
   general_sd: 0.3
   sensitivity_sd: 0.3
   acquiescence_sd: 0.2
