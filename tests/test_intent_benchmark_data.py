@@ -48,7 +48,9 @@ def test_the_blind_sets_are_the_size_the_figures_are_reported_on(rows):
                                             "heldout19": (150, 50), "heldout20": (150, 50),
                                             "heldout21": (150, 50), "heldout22": (150, 50),
                                             "heldout23": (150, 50), "heldout24": (150, 50),
-                                            "heldout25": (150, 50), "heldout26": (150, 50)}.items():
+                                            "heldout25": (150, 50), "heldout26": (150, 50),
+                                            "heldout27": (120, 30), "heldout28": (120, 30),
+                                            "heldout29": (120, 30), "heldout30": (120, 30)}.items():
         assert (per[(split, False)], per[(split, True)]) == (unambiguous, ambiguous), split
 
 
