@@ -131,3 +131,20 @@ def test_the_chain_delivers_at_the_turn_and_the_record_keeps_it(lab):
     back = from_jsonable(TrialResult, json.loads(json.dumps(to_jsonable(trial))))
     assert back.delivery.roll_offset_rad == trial.delivery.roll_offset_rad
     assert rerun_grasp_choice(back.grasp, cat["pan"]) == trial.grasp.selected_id
+
+
+@pytest.mark.slow
+def test_a_methods_target_is_delivered_at_the_turn_its_choice_found(lab, pan):
+    """`handover benchmark` delivers a method's choice through `MethodChoice.target`: for FS+reach
+    it must be the turned presentation the reachability check found, as the chain delivers."""
+    from pipeline.methods import choose_for_method
+
+    spec, V, F, T_pick = pan
+    pose = compute_delivery_pose(PAN_RECEIVER, DeliveryOptions(), robot_position=lab.T_world_base()[:3, 3])
+    mc = choose_for_method("FS+reach", lab, spec, human_region=spec.human_part, side="right",
+                           T_world_object_pick=T_pick, delivery_pose=pose, scene=make_scene(lab),
+                           vertices=V, faces=F, seed=0, policy="quality")
+    assert mc.grasp.T_object_grasp is not None and mc.grasp.delivery_roll_rad != 0.0
+    turned = replace(pose, roll_offset_rad=mc.grasp.delivery_roll_rad)
+    expected = delivery_target(turned, mc.grasp.hand, mc.grasp.T_object_grasp, lab.T_world_base())
+    assert mc.target(lab.T_world_base()).T_world_grasp == pytest.approx(expected.T_world_grasp, abs=1e-12)
