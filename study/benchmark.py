@@ -15,7 +15,6 @@ import json
 import logging
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -141,8 +140,6 @@ def run_benchmark(
     on_total: Callable[[int], None] | None = None,
 ) -> BenchmarkResult:
     """Run the benchmark into `out` (see the module docstring)."""
-    import multiprocessing as mp
-
     from pipeline.methods import METHOD_NAMES
     from pipeline.objects import load_catalogue
 
@@ -165,33 +162,12 @@ def run_benchmark(
     pairs = [(o, all_objects.index(o), r) for r in range(receivers) for o in objects]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(pairs)))
     t0 = time.perf_counter()
-    records: list[dict] = []
-    errors: list[str] = []
-    ctx = mp.get_context("spawn")  # a fork of a process with running thread pools can hang
-    with ctx.Manager() as manager:
-        queue = manager.Queue()
-        with ProcessPoolExecutor(n_workers, mp_context=ctx, initializer=_worker_init,
-                                 initargs=(seed, receivers)) as pool:
-            futures = {pool.submit(run_pair, o, i, r, methods, queue): (o, r) for o, i, r in pairs}
+    from study.workers import run_spawned
 
-            def drain() -> None:
-                while not queue.empty():
-                    queue.get()
-                    if on_trial is not None:
-                        on_trial(1)
-
-            pending = set(futures)
-            while pending:
-                done, pending = wait(pending, timeout=0.1)
-                drain()
-                for f in done:
-                    try:
-                        records.extend(f.result())
-                    except Exception as exc:  # one pair's crash must not lose the others
-                        o, r = futures[f]
-                        logger.exception("benchmark pair %s / receiver %d stopped", o, r)
-                        errors.append(f"{o} receiver {r}: {type(exc).__name__}: {exc}")
-            drain()
+    done, failed = run_spawned([((o, r), (o, i, r, methods)) for o, i, r in pairs], run_pair, workers=n_workers,
+                               initializer=_worker_init, initargs=(seed, receivers), on_tick=on_trial, poll_s=0.1)
+    records: list[dict] = [rec for _, recs in done for rec in recs]
+    errors = [f"{o} receiver {r}: {why}" for (o, r), why in failed]
     wall = time.perf_counter() - t0
     order = {(o, r): k for k, (o, _, r) in enumerate(pairs)}
     mindex = {m: k for k, m in enumerate(methods)}

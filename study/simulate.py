@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import logging
 import os
-from concurrent.futures import ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -132,8 +131,6 @@ def simulate_study(
     on_total: Callable[[int], None] | None = None,
 ) -> SimulationResult:
     """Run the whole simulated study into `out` (a study folder); see the module docstring."""
-    import multiprocessing as mp
-
     from study.design_io import read_design
 
     folder = prepare_study(out, participants, seed, protocol)
@@ -143,33 +140,11 @@ def simulate_study(
     if on_total is not None:
         on_total(total)
     workers = max(1, min(workers or os.cpu_count() or 1, len(ids)))
-    summaries = []
-    errors: list[tuple[str, str]] = []
-    # fresh worker processes: a fork of a process whose thread pools (torch, BLAS) are running can hang
-    ctx = mp.get_context("spawn")
-    with ctx.Manager() as manager:
-        queue = manager.Queue()
-        with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init,
-                                 initargs=(str(folder.root), seed, record)) as pool:
-            futures = {pool.submit(_run_one, pid, queue): pid for pid in ids}
+    from study.workers import run_spawned
 
-            def drain() -> None:
-                while not queue.empty():
-                    queue.get()
-                    if on_trial is not None:
-                        on_trial(1)
-
-            pending = set(futures)
-            while pending:
-                done, pending = wait(pending, timeout=0.05)
-                drain()
-                for f in done:
-                    try:
-                        summaries.append(f.result())
-                    except Exception as exc:  # one session's crash must not lose the others
-                        logger.exception("session %s stopped", futures[f])
-                        errors.append((futures[f], f"{type(exc).__name__}: {exc}"))
-            drain()
+    done, errors = run_spawned([(pid, (pid,)) for pid in ids], _run_one, workers=workers, initializer=_worker_init,
+                               initargs=(str(folder.root), seed, record), on_tick=on_trial)
+    summaries = [summary for _, summary in done]
     summaries.sort(key=lambda s: s.participant)
     derivatives = analysis = None
     if analyse:
