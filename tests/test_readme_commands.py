@@ -31,6 +31,8 @@ SKIP_SUBCOMMANDS = {
     "export": "needs a study's event logs (tests/test_export.py)",
     "study": "writes a study folder (tests/test_study_protocol.py)",
     "verify": "needs a study's event logs (tests/test_store.py)",
+    "benchmark": "6,400 simulated handovers (tests/test_objective_cli.py runs a tiny one)",
+    "form": "serves a page until a participant submits (tests/test_forms_serve.py)",
 }
 #: options that need hardware or a model that is not shipped
 SKIP_OPTIONS = {
