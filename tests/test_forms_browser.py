@@ -117,9 +117,20 @@ def _submit(driver):
     from selenium.webdriver.support import expected_conditions as EC
     from selenium.webdriver.support.ui import WebDriverWait
 
+    from selenium.common.exceptions import WebDriverException
+
     button = driver.find_element(_by(driver).ID, "send")
     button.click()
-    WebDriverWait(driver, 20).until(EC.staleness_of(button))
+
+    def replaced(d) -> bool:
+        # Chromium may answer a query on the old page's node, while the new page replaces it, with
+        # "Node with given id does not belong to the document" instead of a stale-element error
+        try:
+            return EC.staleness_of(button)(d)
+        except WebDriverException:
+            return True
+
+    WebDriverWait(driver, 20).until(replaced)
     WebDriverWait(driver, 20).until(lambda d: d.execute_script("return document.readyState") == "complete")
 
 
