@@ -152,17 +152,24 @@ def handover():
     return Handover(LAB, NamedObject(), SimulatedReceiverSource(LAB.table.height_m, seed=1), SimExecutor(), CAT)
 
 
-@pytest.fixture
-def study(tmp_path):
+def make_study(tmp_path: Path, *, shuffled: bool = False):
+    """The folder (`study.folder.StudyFolder`) of a 4-participant design of this protocol;
+    `shuffled`: item order shuffled (the tablet-page tests use it too)."""
     proto = tmp_path / "proto"
     (proto / "questionnaires").mkdir(parents=True)
-    (proto / "study.yaml").write_text(STUDY_YAML)
+    text = STUDY_YAML.replace("item_order: fixed", "item_order: shuffled") if shuffled else STUDY_YAML
+    (proto / "study.yaml").write_text(text)
     (proto / "plan.yaml").write_text(PLAN_YAML)
     (proto / "questionnaires" / "trust_mini.yaml").write_text(TRUST_YAML)
     (proto / "questionnaires" / "safety_mini.yaml").write_text(SAFETY_YAML)
     folder = init_study(tmp_path / "study", proto / "study.yaml")
     write_design(folder.root, make_design(folder.loaded.design_spec(), 4, seed=3), folder.protocol_sha256, "test")
     return folder
+
+
+@pytest.fixture
+def study(tmp_path):
+    return make_study(tmp_path)
 
 
 def schedule(folder, pid="P01"):
