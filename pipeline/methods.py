@@ -41,16 +41,24 @@ class Method:
     reachability: bool
     source: str
     condition: str | None = None  # the paper's condition behind a paper method (FS, A1, A2, A3)
-    hand_prior: str = "intent"  # a paper method's hand prediction, as protocols/study.yaml has it
+
+    @property
+    def hand_prior(self) -> str:
+        """A paper method's hand prediction: the study's default for its condition's region awareness."""
+        from pipeline.hand.prior import default_hand_prior
+
+        if self.condition is None:
+            return "intent"
+        return default_hand_prior(Constraints.for_condition(self.condition).region_awareness)
 
 
 _METHODS: tuple[Method, ...] = (
     Method("FS+reach", "Full strategy with the robot's reachability check", "paper", True,
            PAPER + "; reachability: this project's key-pose IK check (pipeline.robot.reach)", "FS"),
     Method("FS", "Full strategy as published (reachability off)", "paper", False, PAPER, "FS"),
-    Method("A1", "Without usage-region awareness (reachability off)", "paper", False, PAPER, "A1", "object"),
+    Method("A1", "Without usage-region awareness (reachability off)", "paper", False, PAPER, "A1"),
     Method("A2", "Without hand-gripper collision avoidance (reachability off)", "paper", False, PAPER, "A2"),
-    Method("A3", "Without either criterion (reachability off)", "paper", False, PAPER, "A3", "object"),
+    Method("A3", "Without either criterion (reachability off)", "paper", False, PAPER, "A3"),
     Method("fc-handover", "Grasp opposite the hand, 180 deg from its direction", "baseline", False,
            "Meng et al., fast and comfortable robot-to-human handover (refs. meng2022fast, meng2024fast of "
            "Intent-Handover, Sec. II); FC-Handover of R2HandoverSim, Table I"),
