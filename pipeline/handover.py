@@ -283,8 +283,7 @@ class Handover:
             )
         timings["grasp"] = time.perf_counter() - t0
         if choice.delivery_roll_rad:  # the turn about the hand axis the reachability check delivered at
-            pose = dataclasses.replace(pose, roll_offset_rad=pose.roll_offset_rad + choice.delivery_roll_rad)
-            state["delivery"] = pose
+            pose = state["delivery"] = choice.delivered_at(pose)
         state["grasp"] = choice
         emit("grasp", choice)
         if choice.T_object_grasp is None:

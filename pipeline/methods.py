@@ -151,10 +151,7 @@ def choose_for_method(
             policy=policy, seed=seed, T_world_object_pick=T_world_object_pick, delivery_pose=delivery_pose,
             scene=scene, vertices=vertices, faces=faces, hand_prior=m.hand_prior,
         )
-        pose = delivery_pose
-        if choice.delivery_roll_rad:  # deliver at the turn the reachability check found, as the chain does
-            pose = replace(pose, roll_offset_rad=pose.roll_offset_rad + choice.delivery_roll_rad)
-        return MethodChoice(m.name, choice, pose, choice.hand_region or human_region)
+        return MethodChoice(m.name, choice, choice.delivered_at(delivery_pose), choice.hand_region or human_region)
     return _baseline(m, lab, spec, human_region, side, np.asarray(T_world_object_pick, float), delivery_pose, seed)
 
 

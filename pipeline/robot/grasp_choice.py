@@ -9,7 +9,7 @@ same candidate.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -65,6 +65,13 @@ class GraspChoice:
         """Whether the chosen grasp's approach point or fingers lie on the part the human holds."""
         s = self.selected
         return None if s is None else bool(s.in_human_region or s.fingers_in_human_region)
+
+    def delivered_at(self, pose):
+        """The delivery pose this choice is delivered at: `pose` turned about the hand axis by the
+        turn the reachability check found the grasp reachable at (unchanged without one)."""
+        if not self.delivery_roll_rad:
+            return pose
+        return replace(pose, roll_offset_rad=pose.roll_offset_rad + self.delivery_roll_rad)
 
     @property
     def exhausted(self) -> bool:
