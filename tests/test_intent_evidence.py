@@ -166,7 +166,12 @@ def test_verb_stage_switches(lex):
 @pytest.mark.parametrize(
     "said, scene, parts",
     [
-        ("I want to hold the mug by the body", ["mug", "bottle", "marker"], {"mug": "body", "bottle": "body"}),
+        # the marker has no part called body, but its barrel is "the body of the pen"
+        ("I want to hold the mug by the body", ["mug", "bottle", "marker"],
+         {"mug": "body", "bottle": "body", "marker": "barrel"}),
+        # a word of one part's description names that part
+        ("the bulb's gone, I'll hold it by the tube with the switch on", ["flashlight", "mug"], {"flashlight": "barrel"}),
+        ("give me the knife, but I take it from the blade", ["knife", "mug"], {"knife": "blade"}),
         ("the knife, I'll hold the handle", ["knife", "mug", "pan"], {"knife": "handle", "mug": "handle", "pan": "handle"}),
         ("pass me the knife", ["knife", "mug", "pan"], {}),
     ],
@@ -179,3 +184,118 @@ def test_analyse_fills_one_record(lex):
     ev = analyse("not the knife, the one with finger loops to my left hand", ("knife", "scissors", "mug"), lex)
     assert ev.excluded == ("knife",) and ev.hand == "left" and ev.hand_stated
     assert ev.described == ("scissors",) and ev.open_ids == ("scissors",) and not ev.named
+
+
+# ---------------------------------------------------------------- things outside the catalogue
+@pytest.mark.parametrize(
+    "said, scene, thing",
+    [
+        # in the list of other things, with a clause after the request
+        ("Pass me the teapot, would you.", ["mug", "bottle", "pan"], "teapot"),
+        ("Pass me the tin opener, I'm doing beans on toast.", ["knife", "scissors", "pan"], "tin opener"),
+        ("Chuck us the lighter, I'm doing the birthday candles.", ["flashlight", "marker", "mug"], "lighter"),
+        ("Hand me the comb, would ya?", ["hairbrush", "toothbrush", "scissors"], "comb"),
+        # a word the catalogue does not know at all
+        ("can you pass me the spork please", ["knife", "spatula", "mug"], "spork"),
+        ("I need the big gravy boat, thanks", ["mug", "pan", "bottle"], "big gravy boat"),
+    ],
+)
+def test_a_thing_asked_for_that_is_no_catalogue_object(lex, said, scene, thing):
+    assert analyse(said, scene, lex).description.other_thing == thing
+
+
+@pytest.mark.parametrize(
+    "said, scene",
+    [
+        ("pass me the spanner, would you", ["wrench", "pliers"]),  # a synonym
+        ("hand me the other one", ["wrench", "pliers"]),  # pointing, not naming
+        ("give me the sharp one", ["knife", "mug"]),  # a look
+        ("pass me the one on the end", ["knife", "mug"]),
+        # said first, the thing is what the rest acts on, not what is asked for
+        ("the bread, I want it sliced", ["knife", "mug"]),
+        ("give me the handle end", ["knife", "mug"]),  # a part
+    ],
+)
+def test_known_words_and_workpieces_are_not_unknown_things(lex, said, scene):
+    assert analyse(said, scene, lex).description.other_thing is None
+
+
+# ---------------------------------------------------------------- corrections and rejections
+@pytest.mark.parametrize(
+    "said, scene, excluded, named",
+    [
+        # taken back, then a reason: the object named in the reason is still ruled out
+        ("Pass me the pliers, I'll just... actually no, wait, that's a big nut, the pliers will only chew up "
+         "the corners, I need the proper thing that fits right over it.", ["pliers", "wrench", "screwdriver"],
+         ("pliers",), ()),
+        ("Give me the mug... no, wait, we're walking to school, she can't carry a mug, she needs something "
+         "she can fill up.", ["mug", "bottle", "hairbrush"], ("mug",), ()),
+        # named, negated, then a reason: its last mention is the negation
+        ("Hand me the... hang on... the drill, no, no, not the drill, it's only a little picture hook.",
+         ["drill", "hammer", "marker"], ("drill",), ()),
+        # rejected after it is named
+        ("I want something to undo it by hand, the drill would be total overkill for that.",
+         ["screwdriver", "drill"], ("drill",), ()),
+        # a correction to a name said again keeps it; so does a name said again after its negation
+        ("the cup, sorry, the mug", ["mug", "bottle"], (), ("mug",)),
+        ("not the small knife, the big knife", ["knife", "scissors"], (), ("knife",)),
+        # the correction was only about the part held
+        ("Give me my mug... hold on, let me take it round the body, not by the handle, my hands are frozen.",
+         ["mug", "bottle", "wrench"], (), ("mug",)),
+        # "no" between pauses, and an apology that corrects nothing
+        ("Hand me the hairbrush, no, toothbrush, sorry, I'm not awake yet.", ["hairbrush", "toothbrush", "spatula"],
+         ("hairbrush",), ("toothbrush",)),
+        # "don't actually chuck it" is not a correction of the flathead
+        ("Chuck me the flathead... well, don't actually chuck it, just pop it in my right hand.",
+         ["screwdriver", "hammer", "wrench"], (), ("screwdriver",)),
+    ],
+)
+def test_corrections_rule_out_what_is_taken_back(lex, said, scene, excluded, named):
+    ev = analyse(said, scene, lex)
+    assert (ev.excluded, ev.named) == (excluded, named)
+
+
+def test_the_name_ruled_out_is_left_out_of_the_text_that_is_matched(lex):
+    ev = analyse("the drill, no, no, not the drill, it's only a little picture hook", ["drill", "hammer"], lex)
+    assert ev.content == "it's only a little picture hook"
+
+
+# ---------------------------------------------------------------- the verb and late requests
+@pytest.mark.parametrize(
+    "said, verb",
+    [("the wrench", ""), ("that's a big nut", ""), ("it's only a picture hook", ""), ("cut the bread", "cut"),
+     ("I need to tighten this", "tighten")],
+)
+def test_a_determiner_or_a_subject_is_not_the_verb(lex, said, verb):
+    assert analyse(said, ["wrench", "knife"], lex).verb.verb == verb
+
+
+def test_a_description_after_the_situation_is_read_from_the_request_to_hand_over(lex):
+    ev = analyse("The bulb's blown in the shed, so give me the one with the lens and the reflector at one end, "
+                 "I'll hold it by the tube with the switch on.", ["flashlight", "marker", "hammer"], lex)
+    assert ev.described == ("flashlight",) and ev.held_parts == {"flashlight": "barrel"}
+    assert "tube" not in ev.content  # how it will be held is not what is wanted
+
+
+def test_a_thing_said_by_its_shape_is_described_by_its_parts(lex):
+    ev = analyse("The metal tube with the glass in front and a button, give me that.",
+                 ["screwdriver", "marker", "flashlight"], lex)
+    assert ev.described == ("flashlight",)
+
+
+@pytest.mark.parametrize(
+    "said, scene, obj",
+    [
+        # learners' words and trade words for catalogue objects
+        ("Give me the fry pot, please.", ["pan", "spatula", "bottle"], "pan"),
+        ("Give me the key for the nuts, the English key.", ["wrench", "screwdriver", "drill"], "wrench"),
+        ("Pass me the dental brush.", ["toothbrush", "hairbrush", "marker"], "toothbrush"),
+        ("Could you pass my denture brush", ["hairbrush", "toothbrush", "spatula"], "toothbrush"),
+        ("Not the pliers, they keep slipping off, give me the adjustable.", ["pliers", "wrench", "screwdriver"], "wrench"),
+        ("Pass me the cordless, the battery's charged up now", ["drill", "hammer", "pliers"], "drill"),
+        ("chuck us the pozi", ["screwdriver", "hammer"], "screwdriver"),
+        ("pass me the needle nose", ["pliers", "scissors"], "pliers"),
+    ],
+)
+def test_everyday_and_trade_names_name_catalogue_objects(lex, said, scene, obj):
+    assert analyse(said, scene, lex).named == (obj,)

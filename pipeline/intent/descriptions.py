@@ -11,13 +11,15 @@ from __future__ import annotations
 import re
 from typing import Mapping, Sequence
 
-from pipeline.intent.lexicon import STOP_WORDS, noun_stems
+from pipeline.intent.lexicon import CLAUSE_OPENERS, STOP_WORDS, noun_stems
 
 #: A description of the thing by its parts: "the one with the cap", "you hold by the handle".
 _DESCRIBING = re.compile(r"\b(?:with|by|has|having|has got|got|runs on|takes)\s+(.+)$")
-#: The requests that describe rather than name or use: "the one ...", "the thing ...", "something ...".
+#: The requests that describe rather than name or use: "the one ...", "the thing ...", "something ...",
+#: or a thing said by its shape ("the metal tube with the glass in front").
 DESCRIBED_THING = re.compile(
-    r"^(?:(?:the|a|an|that|this|whichever|which)\s+)?(?:\w+\s+){0,2}(?:one|thing|tool|object|item|gadget)s?\b|^something\b"
+    r"^(?:(?:the|a|an|that|this|whichever|which)\s+)?(?:\w+\s+){0,2}"
+    r"(?:one|thing|tool|object|item|gadget|tube|cylinder|stick|rod|container|implement|utensil)s?\b|^something\b"
 )
 #: Words of size: compared between the objects on the table, not looked up.
 #: word -> (measure, +1 for the largest / -1 for the smallest)
@@ -41,7 +43,7 @@ RELATIVE_WORDS = frozenset(
 _DESCRIBED_BY_WORD = re.compile(r"^(?:the|a|an|that|this)\s+((?:\w+\s+){1,2})(?:one|thing)s?\b(.*)$")
 _DESCRIBING_HEAD = frozenset("thing object tool item hold grab take need want give pass hand whichever which".split())
 _DESCRIPTION_END = re.compile(
-    r"\s*(?:,|\b(?:that|which|to|for|so|when|i|you|we|i'll|i'm|i'd)\b)\s*"
+    r"\s*(?:,|\b(?:that|which|to|for|so|when|i|you|we|i'll|i'm|i'd|give|pass|hand|please)\b)\s*"
 )
 
 
@@ -160,3 +162,25 @@ def described_activity(text: str) -> str | None:
     else None: it is grounded as the bare activity, so two objects that serve it both fit."""
     m = _ACTIVITY_DESCRIPTION.match(text)
     return (m.group(1) or m.group(2)) if m else None
+
+
+#: "the teapot", "the big spork, would you": a thing asked for by a short noun phrase,
+#: then perhaps a new clause.
+_ASKED_THING = re.compile(
+    r"^(?:the|a|an|my|your|that|this|some|those|these)\s+((?:[a-z]+\s+){0,2}?[a-z]+)"
+    rf"(?:\s+(?:{'|'.join(re.escape(w) for w in sorted(CLAUSE_OPENERS, key=len, reverse=True))})\b.*)?$"
+)
+
+
+def unknown_thing(content: str, known: frozenset[str]) -> str | None:
+    """The thing a request to hand something over names by a word the catalogue does not
+    know ("pass me the teapot": no object is called that, no part, no look), else None: the
+    robot must ask rather than hand over the nearest object."""
+    m = _ASKED_THING.match(content)
+    if m is None:
+        return None
+    head = m.group(1).split()[-1]
+    if (head in known or head.endswith(("ing", "est")) or head in RELATIVE_WORDS
+            or (head.endswith("s") and head[:-1] in known)):
+        return None
+    return m.group(1)

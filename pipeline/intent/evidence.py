@@ -21,10 +21,11 @@ from pipeline.intent.descriptions import (
     description_rest,
     only_described,
     parts_described,
+    unknown_thing,
     unverifiable_description,
 )
-from pipeline.intent.lexicon import Lexicon, Mention, verb_stem
-from pipeline.intent.text import CleanRequest, clean_request
+from pipeline.intent.lexicon import STOP_WORDS, Lexicon, Mention, verb_stem
+from pipeline.intent.text import DETERMINERS, CleanRequest, clean_request
 from pipeline.intent.words import load_words
 
 # ---------------------------------------------------------------------- word patterns
@@ -58,6 +59,13 @@ _HOLDING = re.compile(
     rf"|\s*\b(?:and\s+)?(?:i'll|i will|let me)\s+(?:take|have)\s+(?:it\s+)?(?:by\s+)?(?:the|its)\s+{_PART_NAMES}"
     rf"|\s*\bby\s+(?:the|its)\s+{_PART_NAMES}"
 )
+#: "i'll hold it by the tube with the switch on", "let me take it round the body": a clause
+#: saying how it will be held, whatever the part is called, up to the next clause.
+_HOLDING_CLAUSE = re.compile(
+    r"\s*\b(?:(?:and|so|but)\s+)?(?:i'll|i will|i can|let me|so i can|i|i'd)\s+(?:just\s+)?(?:hold|grab|grip|take|have)\s+"
+    r"(?:it|him|her|them)\s+(?:by|a?round|at|from|near|on)\s+(?:the|its|it's)\s+"
+    r"(?:(?!(?:i|i'm|i'll|my|so|because|and|but|it|it's|she|he|we|they|then|please|as|cos|cause)\b)[a-z']+\s*)+"
+)
 
 #: Words after which the next word is a verb ("need *to* sync it", "*i'll* pair it").
 BEFORE_VERB = frozenset("to i'll i we and please just gonna wanna gotta need have got".split())
@@ -72,6 +80,16 @@ INSIDE = re.compile(
     r"|\b(?:put|pour|cook|fry|keep|carry|store|heat|warm)\s+(?:\w+\s+){0,3}?(?:in|into)\b"
     r"(?!\s+(?:the|a|an|my|your|this|that|these|those|some|it|them|here|there)\b)"
 )
+
+#: Words that start no request for a use: a subject, a determiner, "that's" ("the wrench",
+#: "it's only a picture hook"): the request then has no opening verb.
+_NOT_A_VERB = STOP_WORDS | DETERMINERS | frozenset("she he they we're they're you're there's".split())
+
+#: Asking for a thing to be handed over ("pass me", "can I have", "I need"), said before what is wanted.
+_HANDOVER = re.compile(r"\b(?:pass|give|hand|bring|get|chuck|toss|fetch|grab|lend|borrow|have|want|need|like)\b")
+
+#: "..., so give me the one with the lens": a request to hand over said after the situation.
+_LATE_HANDOVER = re.compile(r"\b(?:give|pass|hand|bring|get|chuck|toss|fetch|grab)\s+(?:me|us)\s+(?=\S)")
 
 _FUNCTION_WORDS = frozenset(
     "the a an my your this that it me i you and or of to please just now here there some".split()
@@ -106,7 +124,7 @@ def request_content(text: str) -> str:
 def remove_holding(text: str, keep_empty: bool = False) -> str:
     """The request without the words that say which part the participant will hold
     (the text itself if nothing else is left, unless `keep_empty`)."""
-    out = re.sub(r"\s+", " ", _HOLDING.sub(" ", text)).strip()
+    out = re.sub(r"\s+", " ", _HOLDING.sub(" ", _HOLDING_CLAUSE.sub(" ", text))).strip()
     return out if out or keep_empty else text
 
 
@@ -129,6 +147,36 @@ def remove_names(lexicon: Lexicon, text: str, objects: Sequence[str]) -> str:
             text = re.sub(rf"\b{re.escape(n)}(?:s|es)?\b", " ", text)
     words = [w for w in text.split() if w not in _FUNCTION_WORDS]
     return " ".join(words) if words else ""
+
+
+def handed_over(positive: str, content: str) -> bool:
+    """Whether the request asks for the thing to be handed over before saying what it is
+    ("pass me the teapot", "I need the tin opener"), rather than naming it first."""
+    head = " ".join(content.split()[:3])
+    i = positive.find(head) if head else -1
+    return i > 0 and _HANDOVER.search(positive[:i]) is not None
+
+
+def late_request(content: str) -> str:
+    """What follows a request to hand over said after the situation ("the bulb's blown
+    so give me the one with the lens" -> "the one with the lens"), '' when there is none."""
+    ms = list(_LATE_HANDOVER.finditer(content))
+    if not ms or ms[-1].start() == 0:
+        return ""
+    return request_content(content[ms[-1].end():])
+
+
+def remove_excluded(text: str, lexicon: Lexicon, excluded: Sequence[str]) -> str:
+    """The text without the names of objects ruled out ("the drill, no, not the drill, it's
+    only a picture hook": the drill said again is not what the rest is about)."""
+    for m in sorted((m for m in lexicon.mentions(text) if m.object in excluded and not m.by_head),
+                    key=lambda m: -m.start):
+        end = m.start + len(m.phrase)
+        while end < len(text) and text[end].isalpha():
+            end += 1
+        head = re.sub(r"(?:the|a|an|my|your|this|that)\s+$", "", text[: m.start])
+        text = head + text[end:]
+    return re.sub(r"\s+", " ", text).strip()
 
 
 def negated_description(span: str, text: str) -> bool:
@@ -220,7 +268,8 @@ def correction_stage(clean: CleanRequest, lexicon: Lexicon) -> CleanRequest:
     if (len(clean.corrected) >= 2 and not lexicon.mentions(clean.positive)
             and lexicon.mentions(clean.corrected[-1])):
         return clean.with_correction_kept()
-    if clean.corrected and not remove_holding(clean.positive, keep_empty=True):
+    if clean.corrected and (not remove_holding(clean.positive, keep_empty=True)
+                            or _HOLDING_CLAUSE.match(clean.positive)):  # "... hold on, let me take it round the body"
         said = lexicon.mentions(clean.corrected[-1])
         if said:
             return clean.with_correction_kept(" ".join(dict.fromkeys(m.phrase for m in said)))
@@ -243,13 +292,23 @@ def exclusion_stage(clean: CleanRequest, scene: Sequence[str], lexicon: Lexicon,
     correction ("the cup- sorry, the mug") is not ruled out, unless the speaker asks for
     "the other" one ("not the hairbrush, the other brush"). A negated description ("the
     one that isn't sharp") rules out what its words fit, else what `fits_clearly` says."""
-    said = set() if re.search(r"\bother\b", clean.positive) else {
-        m.object for m in lexicon.mentions(clean.positive) if not m.located and not m.by_head}
+    other = re.search(r"\bother\b", clean.positive) is not None
+    again = [m for m in lexicon.mentions(clean.positive) if not m.located and not m.by_head]
+    said = set() if other else {m.object for m in again}
+    # after a correction, a name said again keeps its object only when the request turns
+    # to it ("the cup- sorry, the mug"), not when the rest says why it will not do ("the
+    # pliers will only chew up the corners", "she can't carry a mug")
+    turned_to = set() if other else {m.object for m in again if opens_with(clean.positive, m)}
     excluded: list[str] = []
     for span in clean.negative:
         mentions = lexicon.mentions(span)
+        corrected = span in clean.corrected
         for m in mentions:
-            if not m.by_head and m.object in scene and m.object not in excluded and m.object not in said:
+            if m.by_head or m.object not in scene or m.object in excluded:
+                continue
+            kept = (m.object in turned_to) if corrected else (
+                m.object in said and not last_said_in(lexicon, clean.text, span, m.object))
+            if not kept:
                 excluded.append(m.object)
         if not mentions and span not in clean.corrected and negated_description(span, clean.text):
             left = [o for o in scene if o not in excluded]
@@ -257,6 +316,28 @@ def exclusion_stage(clean: CleanRequest, scene: Sequence[str], lexicon: Lexicon,
             if len(out) < len(left):
                 excluded.extend(out)
     return tuple(excluded)
+
+
+#: Words that may come before the name a correction turns to ("sorry, I mean the mug",
+#: "actually, I'll take the hammer by the head").
+_TURNING = frozenset("i i'll i'd i'm take have grab hold want need mean like just then ok okay oh yes yeah so "
+                     "actually it's give pass hand me us can could you please get use".split()) | DETERMINERS
+
+
+def opens_with(positive: str, mention: Mention) -> bool:
+    """Whether the wanted text opens with this name (only words of asking before it)."""
+    return all(w in _TURNING for w in positive[: mention.start].split())
+
+
+def last_said_in(lexicon: Lexicon, text: str, span: str, obj: str) -> bool:
+    """Whether the object's last mention in the whole request is in the negated `span`
+    ("the drill, no, not the drill, it's only a picture hook"), rather than said again
+    after it ("not the small knife, the big knife"). False when the span is not found."""
+    at = text.rfind(span)
+    if at < 0:
+        return False
+    last = max((m.start for m in lexicon.mentions(text) if m.object == obj and not m.by_head), default=-1)
+    return at <= last < at + len(span)
 
 
 def described_away(span: str, objects: Sequence[str], lexicon: Lexicon,
@@ -285,17 +366,30 @@ def mention_stage(clean: CleanRequest, lexicon: Lexicon, scene: Sequence[str],
     return Mentions(every, named, direct, absent)
 
 
-def content_stage(clean: CleanRequest, mentions: Mentions) -> str:
-    """The wanted text without carrier, places and the part the participant will hold."""
-    return request_content(remove_holding(remove_places(clean.positive, mentions.every)))
+def content_stage(clean: CleanRequest, mentions: Mentions, lexicon: Lexicon | None = None,
+                  excluded: Sequence[str] = ()) -> str:
+    """The wanted text without carrier, places, the part the participant will hold and the
+    names of objects ruled out."""
+    text = remove_places(clean.positive, mentions.every)
+    if excluded and lexicon is not None:
+        text = remove_excluded(text, lexicon, excluded) or text
+    return request_content(remove_holding(text))
 
 
-def description_stage(content: str, open_ids: Sequence[str], lexicon: Lexicon, mentions: Mentions) -> Description:
-    """A description of the thing by parts, shape or material, when nothing is named."""
+def description_stage(content: str, open_ids: Sequence[str], lexicon: Lexicon, mentions: Mentions,
+                      asked: bool = False) -> Description:
+    """A description of the thing by parts, shape or material, when nothing is named; the
+    thing asked for when it is outside the catalogue. `asked`: the request asked for the
+    thing to be handed over before saying what it is (`handed_over`)."""
     described: list[str] = []
     if not mentions.named and not mentions.absent:
         described = described_objects(content, open_ids, lexicon.describing_words, sizes_if_said(lexicon, content))
-    other = lexicon.other_thing(content) or lexicon.shadowing_thing(content)
+        late = late_request(content) if not described else ""
+        if late:  # "the bulb's blown, so give me the one with the lens and the reflector"
+            described = described_objects(late, open_ids, lexicon.describing_words, sizes_if_said(lexicon, late))
+    other = lexicon.other_thing(content, asked) or lexicon.shadowing_thing(content)
+    if other is None and asked and not mentions.every:
+        other = unknown_thing(content, lexicon.known_words)
     return Description(tuple(described), only_described(content), unverifiable_description(content), other)
 
 
@@ -309,7 +403,9 @@ def verb_stage(content: str, description: Description, open_ids: Sequence[str], 
     workpiece = " ".join(words[1:]) if workpiece_test and len(words) > 1 else ""
     if not set(workpiece.split()) - NO_WORKPIECE:
         workpiece = ""  # "loosen this for me": nothing to compare
-    verb = words[0] if words else ""
+    verb = words[0] if words and words[0] not in _NOT_A_VERB and "'" not in words[0] else ""
+    if not verb:
+        workpiece = ""
     use_verb = tuple(o for o in open_ids if verb and has_use_verb(lexicon, o, verb))
     if phrase_verbs:
         serving = tuple(o for o in open_ids if verb and lexicon.serves(o, verb))
@@ -346,8 +442,8 @@ def analyse(utterance: str, scene: Sequence[str], lexicon: Lexicon, *, default_h
     excluded = exclusion_stage(clean, scene, lexicon, fits_clearly)
     open_ids = [o for o in scene if o not in excluded]
     mentions = mention_stage(clean, lexicon, scene, open_ids)
-    content = content_stage(clean, mentions)
-    description = description_stage(content, open_ids, lexicon, mentions)
+    content = content_stage(clean, mentions, lexicon, excluded)
+    description = description_stage(content, open_ids, lexicon, mentions, handed_over(clean.positive, content))
     if description.described:  # only the objects with the parts described stay in question
         open_ids = list(description.described)
     verb = verb_stage(content, description, open_ids, lexicon, phrase_verbs=phrase_verbs,

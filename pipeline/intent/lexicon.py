@@ -60,6 +60,29 @@ def content_stems(text: str) -> set[str]:
     return {verb_stem(w) for w in text.replace(",", " ").split() if len(w) >= 3 and w not in STOP_WORDS}
 
 
+#: Words that start a new clause after the thing asked for ("the teapot *would* you",
+#: "the lighter *i'm* doing the candles").
+CLAUSE_OPENERS = frozenset(
+    "so to for because and can could may please pass give hand bring would will i i'm i'll i've i'd we we're "
+    "we'll you she he they it it's that's there's thanks cheers ta if as when while now then with my quick "
+    "quickly mate yeah ok okay cos cause".split()
+)
+
+#: Words that point at a thing or say where it is, not what it is ("the other one", "the
+#: one at the end", "the thingy"): a thing asked for by these is not unknown.
+POINTING_WORDS = frozenset(
+    "one ones thing things thingy thingie thingummy thingamajig thingamabob thingummyjig whatsit whatchamacallit "
+    "doodah doohickey gizmo gadget contraption device implement utensil object item tool tools instrument kit "
+    "gear stuff equipment other others same usual rest lot left right middle end front back top bottom side "
+    "nearest closest furthest farthest first second third last next usual new old".split()
+)
+
+#: Words of part descriptions that say nothing about which part ("the part holding ...").
+_PART_DESCRIPTION_STOP = frozenset(
+    "part end side bit piece holding held hand hands little long short wide two behind drink hold plain liquid top "
+    "centre striking".split()
+)
+
 #: Right before a name, these make it a place rather than the thing wanted ("in the pan").
 _LOCATIVE = re.compile(
     r"\b(?:in|into|on|onto|inside|of|to|under|by|beside|behind|near|next to|in front of)\s+"
@@ -152,9 +175,29 @@ class Lexicon:
             )
             if others else None
         )
+        #: the same after a request to hand it over ("pass me the teapot, would you"), where
+        #: any clause may follow the thing asked for
+        self._other_asked_re = (
+            re.compile(self._other_re.pattern.replace(
+                r"(?:\s+(?:so|to|for|because|and|can|could|may|please|pass|give|hand|bring)\b.*)?$",
+                rf"(?:\s+(?:{'|'.join(re.escape(w) for w in sorted(CLAUSE_OPENERS, key=len, reverse=True))})\b.*)?$"))
+            if others else None
+        )
+        #: the words of the objects' names, parts, looks and use verbs, and the words of
+        #: pointing and position: a thing asked for by a word outside them is not known
+        #: (the words of use phrases are left out: they name what the objects act on)
+        self.known_words: frozenset[str] = frozenset(self._known_words(catalogue))
         self.activities: dict[str, frozenset[str]] = {o.id: self._activities(o) for o in catalogue}
         self.cue_words: dict[str, frozenset[str]] = {o.id: self._cue_words(o.id) for o in catalogue}
         self._part_re: dict[str, re.Pattern[str]] = {}
+
+    def _known_words(self, catalogue: Catalogue) -> set[str]:
+        texts = []
+        for o in catalogue:
+            texts += [o.id, o.name, *o.synonyms, *o.parts, *o.part_descriptions.values(), *o.looks]
+            texts += [u.verb for u in o.uses]
+        words = {w for t in texts for w in re.findall(r"[a-z']+", normalise(t))}
+        return words | {w[:-1] for w in words if w.endswith("s")} | STOP_WORDS | POINTING_WORDS
 
     def _phrase_bank(self):
         for obj in self.catalogue:
@@ -258,33 +301,50 @@ class Lexicon:
                     return o.group(0)
         return None
 
-    def other_thing(self, content: str) -> str | None:
+    def other_thing(self, content: str, asked: bool = False) -> str | None:
         """The thing a bare noun phrase names when it is not a catalogue object ("a pencil",
-        "the big glass"), else None."""
-        if self._other_re is None:
+        "the big glass"), else None. `asked`: the request asked for it to be handed over
+        ("pass me the tin opener, I'm doing beans"), so any clause may follow it."""
+        pattern = self._other_asked_re if asked else self._other_re
+        if pattern is None:
             return None
-        m = self._other_re.match(content)
+        m = pattern.match(content)
         if m is None or _STATEMENT_AFTER.match(content[m.end(1):]):
             return None
         return m.group(1)
 
     def part_mention(self, object_id: str, text: str) -> str | None:
-        """A part the participant says they will hold: "by the body", "I'll hold the handle"."""
-        parts = self.parts[object_id]
+        """A part the participant says they will hold: "by the body", "I'll hold the handle",
+        "I take it from the blade"; or a word of one part's description only ("by the tube":
+        the flashlight's barrel, "the tube holding the batteries")."""
         pattern = self._part_re.get(object_id)
         if pattern is None:
-            alternation = "|".join(re.escape(normalise(p)) for p in sorted(parts, key=len, reverse=True))
+            words = self._part_words_alone(object_id)
+            alternation = "|".join(re.escape(w) for w in sorted(words, key=len, reverse=True))
             pattern = re.compile(
-                rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at|a?round|(?:i'll|i will) take|(?:up\s+)?near|close to)\s+"
-                rf"(?:it\s+(?:by|a?round)\s+)?(?:the|its|it's)\s+(?:(?:metal|plastic|rubber|wooden|bottom|top|long|short|middle|thick|thin)\s+)?({alternation})\b"
+                rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at|a?round|(?:i'll|i will) take|(?:up\s+)?near|close to"
+                rf"|(?:take|taking|hold|grab|grip) it from)\s+"
+                rf"(?:it\s+(?:by|a?round|from)\s+)?(?:the|its|it's)\s+(?:(?:metal|plastic|rubber|wooden|bottom|top|long|short|middle|thick|thin)\s+)?({alternation})\b"
             )
             self._part_re[object_id] = pattern
         m = pattern.search(text)
-        if m:
-            for p in parts:
-                if normalise(p) == m.group(1):
-                    return p
-        return None
+        return self._part_words_alone(object_id).get(m.group(1)) if m else None
+
+    def _part_words_alone(self, object_id: str) -> dict[str, str]:
+        """Words that name one part of an object: its part names, and the nouns of one
+        part's description that no other part's name or description has."""
+        spec = self.spec(object_id)
+        out = {normalise(p): p for p in spec.parts}
+        seen: dict[str, set[str]] = {}
+        for p in spec.parts:
+            d = spec.part_descriptions.get(p, "")
+            said = {w for w in re.findall(r"[a-z]+", normalise(d)) if len(w) >= 3 and w not in STOP_WORDS}
+            for w in (noun_stems(d) | said) - _PART_DESCRIPTION_STOP:
+                seen.setdefault(w, set()).add(p)
+        for w, owners in seen.items():
+            if len(owners) == 1 and w not in out and not any(w in self.names[o] for o in self.names):
+                out[w] = next(iter(owners))
+        return out
 
 
 @lru_cache(maxsize=4)

@@ -151,6 +151,10 @@ def extract_hand(text: str) -> tuple[str | None, str]:
 DETERMINERS = frozenset({"the", "a", "an", "that", "this", "my", "your", "those", "these"})
 
 
+#: "don't actually", "didn't really mean": after a negation a correction marker is an adverb.
+_ADVERB_MARKER = re.compile(r"\b(don't|doesn't|didn't|won't|can't|isn't|not|do not|did not)\s+(?:actually|really)\b")
+
+
 def _split_corrections(text: str) -> tuple[str, list[str]]:
     """Keep the last corrected clause: 'the hammer , no wait , the wrench' -> 'the wrench'.
 
@@ -160,6 +164,10 @@ def _split_corrections(text: str) -> tuple[str, list[str]]:
     dets = "|".join(sorted(DETERMINERS))
     text = re.sub(rf"^no\s+(?:,\s+)?(?=(?:{dets})\b)", "", text)
     text = re.sub(rf"(?<=\w)\s+(?:,\s+)?no\s+(?:,\s+)?(?=(?:{dets})\b)", " , no wait , ", text)
+    # "the hairbrush, no, toothbrush": a "no" between pauses takes back what came before
+    text = re.sub(r"(?<=\w) , no , (?!(?:no|not|wait)\b)", " , no wait , ", text)
+    # "don't actually chuck it": a marker right after a negation is an adverb, not a correction
+    text = _ADVERB_MARKER.sub(r"\1", text)
     dropped: list[str] = []
     pattern = r"(?:^|\s,\s|\s)(?:" + "|".join(re.escape(m) for m in CORRECTION_MARKERS) + r")\s,?\s?"
     if PAUSE_CORRECTION_MARKERS:
@@ -222,13 +230,18 @@ _REJECTED_AFTER = re.compile(
     r"(?:won't|will not|isn't|is not|ain't|aren't)\s+"
     r"(?:do|work|help|fit|cut it|be any good|any good|good enough|right|the right one|going to work|gonna work)\b"
     r"|\b((?:the|that|this|those|these|my|your)\s+(?:[a-z]+\s+){0,2}?[a-z]+)\s+(?:is|are|'s)\s+(?:no good|useless|too \w+)\b"
+    # "the pliers will only chew up the corners", "the drill would be total overkill"
+    r"|\b((?:the|that|this|those|these|my|your)\s+(?:[a-z]+\s+){0,2}?[a-z]+)\s+(?:will|would|'ll|'d|might)\s+"
+    r"(?:only|just)\s+(?!do\b|work\b)[a-z]+"
+    r"|\b((?:the|that|this|those|these|my|your)\s+(?:[a-z]+\s+){0,2}?[a-z]+)(?:\s+(?:would|will|might)\s+be|'d be|'ll be)\s+"
+    r"(?:[a-z]+\s+){0,2}?(?:overkill|no good|no use|useless|too \w+|the wrong \w+|wrong|pointless)\b"
 )
 
 
 def _split_rejections(text: str) -> tuple[str, list[str]]:
     spans = []
     for m in _REJECTED_AFTER.finditer(text):
-        spans.append((m.start(), m.end(), m.group(1) or m.group(2)))
+        spans.append((m.start(), m.end(), next(g for g in m.groups() if g)))
     for a, b, _ in reversed(spans):
         text = text[:a] + " , " + text[b:]
     return re.sub(r"\s+", " ", text).strip(" ,"), [g for _, _, g in spans]

@@ -1,12 +1,12 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: flashlight
 name: Flashlight
-synonyms: [flashlight, torch, light, lamp, pocket light, flash light, electric torch, penlight, hand torch, maglite, mag light, handheld light, torchlight, torch light, led torch, led flashlight, tactical flashlight, tactical torch, pocket torch, battery torch, ledlenser]
+synonyms: [flashlight, torch, light, lamp, pocket light, flash light, electric torch, penlight, hand torch, maglite, mag light, handheld light, torchlight, torch light, led torch, led flashlight, tactical flashlight, tactical torch, pocket torch, battery torch, ledlenser, flash lamp, pocket lamp, hand lamp, flashlamp]
 parts:
   - name: barrel
     description: the tube holding the batteries, with the on/off button or switch
   - name: head
-    description: the wide lens end with the bulb, reflector and beam
+    description: the wide end with the glass lens, the bulb, reflector and beam
 uses:
   - verb: light
     phrases: [see in the dark, light up the cupboard, look under the bed, shine a light, read in the dark, find my way in the dark, it is too dark to see, light this up, look inside the cupboard, the power is out, there is a power cut, the lights went out, go up into the loft, somewhere with no light, light the way, walk outside at night, find the keyhole in the dark, look in the attic, go down to the cellar, go down to the basement, it's pitch black in here, light up the stairs, find something I dropped, see behind the desk, look behind the cooker, see into the back of the cupboard]

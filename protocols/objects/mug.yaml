@@ -2,7 +2,7 @@
 # The first part is the one the human usually holds, the second the one the robot takes.
 id: mug
 name: Mug
-synonyms: [mug, cup, coffee mug, coffee cup, tea cup, teacup, mug of coffee, tea mug, travel mug, beaker, keepcup, keep cup, camping mug, mug of tea, soup mug, thermal mug, espresso cup, cappuccino cup]
+synonyms: [mug, cup, coffee mug, coffee cup, tea cup, teacup, mug of coffee, tea mug, travel mug, beaker, keepcup, keep cup, camping mug, mug of tea, soup mug, thermal mug, espresso cup, cappuccino cup, drinking cup]
 parts:
   - name: handle
     description: the loop or ear on the side of the mug

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: pan
 name: Frying pan
-synonyms: [pan, frying pan, kitchen pan, skillet, frypan, saucepan, fry pan, frying-pan, cooking pan, non-stick pan, griddle pan, crepe pan, omelette pan, cast iron pan, tefal, saute pan, nonstick pan, non-stick frying pan, egg pan, pancake pan, cast iron skillet, scanpan]
+synonyms: [pan, frying pan, kitchen pan, skillet, frypan, saucepan, fry pan, frying-pan, cooking pan, non-stick pan, griddle pan, crepe pan, omelette pan, cast iron pan, tefal, saute pan, nonstick pan, non-stick frying pan, egg pan, pancake pan, cast iron skillet, scanpan, fry pot, frying pot, frypot, pan for frying, flat pan]
 parts:
   - name: handle
     description: the long handle

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: pliers
 name: Pliers
-synonyms: [pliers, pair of pliers, pincers, needle-nose pliers, combination pliers, wire cutters, linesman pliers, side cutters, needle nose pliers, plier, knipex, vise grips, vice grips, mole grips, channellocks, locking pliers, pinchers, long nose pliers, combis, combi pliers, lineman's pliers, lineman's, linesman's pliers, slip joint pliers, groove joint pliers, tongue and groove pliers, water pump pliers, bent nose pliers, snipe nose pliers, cutting pliers, diagonal cutters, electrician's pliers, wire pliers, channel lock pliers, channellock]
+synonyms: [pliers, pair of pliers, pincers, needle-nose pliers, combination pliers, wire cutters, linesman pliers, side cutters, needle nose pliers, plier, knipex, vise grips, vice grips, mole grips, channellocks, locking pliers, pinchers, long nose pliers, combis, combi pliers, lineman's pliers, lineman's, linesman's pliers, slip joint pliers, groove joint pliers, tongue and groove pliers, water pump pliers, bent nose pliers, snipe nose pliers, cutting pliers, diagonal cutters, electrician's pliers, wire pliers, channel lock pliers, channellock, needle nose, long nose, multigrips, multi grips, cutting nippers, nippers, pipe grips]
 parts:
   - name: handles
     description: the two insulated grips and their spring

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: scissors
 name: Scissors
-synonyms: [scissors, pair of scissors, shears, paper scissors, kitchen scissors, pair of shears, scissor, safety scissors, craft scissors, sewing scissors, fabric scissors, dressmaking scissors, hairdressing scissors, hair scissors, barber scissors, kitchen shears, fiskars, school scissors, snippers]
+synonyms: [scissors, pair of scissors, shears, paper scissors, kitchen scissors, pair of shears, scissor, safety scissors, craft scissors, sewing scissors, fabric scissors, dressmaking scissors, hairdressing scissors, hair scissors, barber scissors, kitchen shears, fiskars, school scissors, snippers, cutting scissors]
 parts:
   - name: handles
     description: the two finger loops (finger holes, thumb hole)

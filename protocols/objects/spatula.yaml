@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: spatula
 name: Spatula
-synonyms: [spatula, kitchen spatula, turner, flipper, fish slice, pancake turner, egg flipper, fish turner, egg slice, slotted turner, egg lifter, burger flipper, slotted spatula, egg turner, pancake flipper, fish spatula, cooking spatula, bbq spatula, barbecue spatula, hamburger turner, burger turner, griddle spatula]
+synonyms: [spatula, kitchen spatula, turner, flipper, fish slice, pancake turner, egg flipper, fish turner, egg slice, slotted turner, egg lifter, burger flipper, slotted spatula, egg turner, pancake flipper, fish spatula, cooking spatula, bbq spatula, barbecue spatula, hamburger turner, burger turner, griddle spatula, frying spatula, egg flip]
 parts:
   - name: handle
     description: the long grip

@@ -6,10 +6,11 @@
 schema: handover.words.v1
 
 # Said anywhere, they carry nothing: removed before anything else.
-fillers: [um, umm, uh, uhh, uhm, er, erm, ehm, hmm, hm, mm, ah, eh, oh]
+fillers: [um, umm, uh, uhh, uhm, er, erm, ehm, hmm, hm, mm, ah, eh, oh, pls, plz]
 filler_phrases: [you know, kind of, sort of, or something]
 # Ways of addressing the robot or anyone: said at a comma or the end, they say nothing.
-vocatives: [love, dear, mate, pal, buddy, darling, sweetheart, pet, hun, honey, chief, boss, bud, bro, dude, ta, cheers, thanks]
+vocatives: [love, dear, mate, pal, buddy, darling, sweetheart, pet, hun, honey, chief, boss, bud, bro, dude, ta, cheers, thanks,
+            thx, fam, mum, mam, mom, dad, sweetie, kiddo, lad, fella]
 
 # A clause after one of these replaces what came before (earlier mentions are ruled out).
 # Longer markers first: "no wait" before "wait".
@@ -60,8 +61,12 @@ carriers:
   - '(?:grab|chuck|toss|fetch|pass|give|hand|get|bring) (?:me|us)'
   - '(?:can|could|may) i borrow'
   - 'lend me'
+  - 'gimme'
+  - 'lemme (?:have|get|use|borrow)'
+  - "i(?:'ll| will) (?:have|take)(?= (?:the|that|this|my|your)\\b)"
+  - '(?:yeet|throw|lob|sling) (?:me|us)'
 # Words before a carrier that say nothing ("so", "okay", "robot"), one or several ("okay so").
-carrier_openers: [so, and, ok, okay, well, hey, robot]
+carrier_openers: [so, and, ok, okay, well, hey, robot, yo, oi, right]
 
 # Part names in "i'll hold it by the handle", "by its neck": how it will be held, not
 # what is wanted. (Which part of which object is read from the catalogue's parts.)
@@ -75,6 +80,8 @@ examples:
     - {said: "the pan, actually the spatula", positive: "the spatula", ruled_out: ["the pan"]}
     - {said: "the hammer... hang on... the wrench", positive: "the wrench", ruled_out: ["the hammer"]}
     - {said: "the mug, make that the bottle", positive: "the bottle", ruled_out: ["the mug"]}
+    - {said: "the hairbrush, no, toothbrush", positive: "toothbrush", ruled_out: ["the hairbrush"]}
+    - {said: "don't actually throw it, pop it in my hand", positive: "don't throw it pop it in my hand", ruled_out: []}
     - {said: "something to hold on to", positive: "something to hold on to", ruled_out: []}
   negations:
     - {said: "not the knife, the scissors", positive: "the scissors", ruled_out: ["the knife"]}
@@ -91,6 +98,9 @@ examples:
     - {said: "okay so I'd like to cut some paper", content: "cut some paper"}
     - {said: "could I borrow the scissors", content: "the scissors"}
     - {said: "I'm cooking an omelette", content: "cooking an omelette"}
+    - {said: "yo gimme the controller", content: "the controller"}
+    - {said: "I'll take the spatula", content: "the spatula"}
+    - {said: "I'll take a look at it", content: "i'll take a look at it"}
   held_parts:
     - {said: "the knife, I'll hold it by the handle", content: "the knife"}
     - {said: "pass the bottle by its neck", content: "the bottle"}
