@@ -225,14 +225,12 @@ def _follow_branches(q0: np.ndarray, poses: np.ndarray, limits: JointLimits, max
     missing branch, a jump, a tie) is left to the step-by-step rule, which also words
     the error.
     """
+    from pipeline.robot.ik_batch import ik_many
+
     n = len(poses) - 1
-    sols = [_raw_ik(T) for T in poses[1:]]
-    m = max((len(S) for S in sols), default=0)
-    if m == 0 or any(len(S) == 0 for S in sols):
+    S = ik_many(poses[1:])  # (n, 8, 6), NaN where a branch does not exist
+    if n == 0 or not np.all(np.any(np.all(np.isfinite(S), axis=2), axis=1)):
         return None
-    S = np.full((n, m, 6), np.nan)
-    for k, Sk in enumerate(sols):
-        S[k, :len(Sk)] = Sk
     lo, hi = limits.lower[:, None] - 1e-9, limits.upper[:, None] + 1e-9
 
     def choose(prev: np.ndarray, verify: bool = True) -> tuple[np.ndarray, np.ndarray]:

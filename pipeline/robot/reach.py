@@ -123,12 +123,13 @@ def pickable(lab, scene: CollisionScene, T_world_object_pick: np.ndarray, T_obje
     pre-grasp and the grasp. The receiver's hand only adds obstacles, so a candidate False
     here fails the runner's key-pose search for any receiver and delivery: masking it out
     changes no choice, but spares the per-trial checks and their budget. The IK of every
-    candidate is solved pose by pose (the solver's API) and checked in one batch; the
+    candidate is solved and checked in one batch; the
     answer is remembered per lab, resting pose and candidate set.
     """
     from pipeline.delivery.frames import make_T, rot_z
     from pipeline.robot.execution import HandoverRunner
-    from pipeline.robot.kinematics import ik_wrapped
+    from pipeline.delivery.frames import inv_T
+    from pipeline.robot.ik_batch import ik_wrapped_many
 
     T = np.asarray(T_object_grasp, float).reshape(-1, 4, 4)
     T_pick = np.asarray(T_world_object_pick, float)
@@ -146,12 +147,10 @@ def pickable(lab, scene: CollisionScene, T_world_object_pick: np.ndarray, T_obje
         T_grasp = T_pick @ T[:, None] @ flips  # (N, 2, 4, 4) the grasp and its twin at the pick
         T_pre = T_grasp @ make_T(None, (0, 0, -lab.handover.pregrasp_distance_m))
         poses = np.stack([T_pre, T_grasp], axis=2).reshape(-1, 4, 4)  # (N * 2 * 2): pre, grasp per variant
-        sols = [ik_wrapped(runner._flange(Tp), runner.limits, tol=1e-5) for Tp in poses]
-        owner = np.repeat(np.arange(len(poses)), [len(w) for w in sols])
+        W, owner = ik_wrapped_many(runner.T_bw @ poses @ inv_T(runner.T_fg), runner.limits, tol=1e-5)
         ok = np.zeros(len(poses), bool)
         if len(owner):
-            valid = runner._valid_many(np.vstack([w for w in sols if len(w)]), 0.0)
-            np.logical_or.at(ok, owner, valid)
+            np.logical_or.at(ok, owner, runner._valid_many(W, 0.0))
         ok = ok.reshape(len(T), 2, 2)
         out = np.any(ok[:, :, 0] & ok[:, :, 1], axis=1)
     finally:
