@@ -53,20 +53,18 @@ def trial_seed(seed: int, object_index: int, receiver_index: int) -> int:
 _WORKER: dict = {}
 
 
-def _worker_init(seed: int, n_receivers: int) -> None:
+def _worker_init(seed: int, receivers: tuple) -> None:
     import threadpoolctl
 
     threadpoolctl.threadpool_limits(1)
     from pipeline.backends import make_executor
-    from pipeline.evaluation.receivers import sample_receivers
     from pipeline.handover import Handover
     from pipeline.lab import load_lab
     from pipeline.objects import load_catalogue
 
     lab, catalogue = load_lab(), load_catalogue()
     chain = Handover(lab, None, None, make_executor("sim", lab), catalogue, check_receiver=False)
-    _WORKER.update(lab=lab, catalogue=catalogue, chain=chain, receivers=sample_receivers(n_receivers, seed),
-                   seed=seed)
+    _WORKER.update(lab=lab, catalogue=catalogue, chain=chain, receivers=receivers, seed=seed)
 
 
 def _num(v):
@@ -162,10 +160,13 @@ def run_benchmark(
     pairs = [(o, all_objects.index(o), r) for r in range(receivers) for o in objects]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(pairs)))
     t0 = time.perf_counter()
+    from pipeline.evaluation.receivers import draw_receivers
     from study.workers import run_spawned
 
+    sample = draw_receivers(receivers, seed)
     done, failed = run_spawned([((o, r), (o, i, r, methods)) for o, i, r in pairs], run_pair, workers=n_workers,
-                               initializer=_worker_init, initargs=(seed, receivers), on_tick=on_trial, poll_s=0.1)
+                               initializer=_worker_init, initargs=(seed, sample.receivers), on_tick=on_trial,
+                               poll_s=0.1)
     records: list[dict] = [rec for _, recs in done for rec in recs]
     errors = [f"{o} receiver {r}: {why}" for (o, r), why in failed]
     wall = time.perf_counter() - t0
@@ -174,7 +175,8 @@ def run_benchmark(
     records.sort(key=lambda d: (order[(d["object"], int(d["receiver"][1:4]))], mindex[d["method"]]))
     table = write_outputs(out, records, dict(receivers=receivers, seed=seed, methods=list(methods),
                                              objects=list(objects), workers=n_workers, wall_s=wall,
-                                             errors=errors))
+                                             errors=errors, require_reference_ik=sample.require_reference_ik,
+                                             receiver_draws=sample.draws, receivers_rejected=sample.rejected))
     return BenchmarkResult(out, len(records), wall, tuple(errors), table)
 
 

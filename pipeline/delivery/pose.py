@@ -57,6 +57,20 @@ class DeliveryOptions:
       in the hand, so the hand still takes the part it was predicted on.
     - `upright_tolerance_deg`: under `object_upright`, a turned presentation may tilt the
       object's +Z at most this much further from world up than the policy's roll does.
+    - `presentation_offset_m`: the object is delivered this far out along the palm normal
+      from where the hand predictor puts it in the hand, the hand itself staying where it
+      is (`delivery_target`). 0 (the paper: into the hand) for the study's seated receivers,
+      who close their hand on it; the benchmark's static receivers, open hands that never
+      close, are handed the object in front of the palm
+      (`pipeline.evaluation.receivers.PRESENTATION_OFFSET_M`).
+    - `palm_side`: deliver the object on the side the palm faces. The hand predictor's
+      left hand is the mirror image that keeps the thumb on the same side of the region,
+      so its palm faces away from the rest of the object; a hand that closes on the object
+      does not mind, but an open static hand would have the object pushed through its back.
+      With `palm_side`, a predicted hand whose palm faces away from the object (the object
+      frame's origin behind the palm plane) is turned over about its own finger axis (180
+      deg about e_h) before the object is placed. False (the paper's placement) for the
+      study; True for the benchmark's static receivers.
     """
 
     upper_arm: UpperArmFrom = "midpoint"
@@ -67,6 +81,13 @@ class DeliveryOptions:
     roll_search_deg: float = 90.0
     roll_step_deg: float = 30.0
     upright_tolerance_deg: float = 30.0
+    presentation_offset_m: float = 0.0
+    palm_side: bool = False
+
+    def __post_init__(self) -> None:
+        d = self.presentation_offset_m
+        if not isinstance(d, (int, float)) or not np.isfinite(d) or d < 0:
+            raise ValueError(f"presentation_offset_m must be a finite distance >= 0 (metres), got {d!r}")
 
 
 @dataclass(frozen=True)

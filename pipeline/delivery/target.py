@@ -9,6 +9,15 @@ policy). Then
     T_base_grasp   = inv(T_world_base) @ T_world_grasp
 
 so the object sits in the receiver's hand exactly as the hand predictor imagined it.
+With a presentation offset d (`DeliveryOptions.presentation_offset_m`, 0 by default) the
+object is handed that far out along the palm normal n instead, the hand left where it is:
+
+    T_world_object = Trans(d n) @ T_world_hand @ inv(T_object_hand)
+
+(an open static hand that does not close on the object is handed it in front of the palm).
+Under `DeliveryOptions.palm_side` a predicted hand whose palm faces away from the object
+is first turned over about its finger axis (`object_hand`), so the object lies on the
+side the palm faces.
 """
 from __future__ import annotations
 
@@ -106,6 +115,15 @@ def roll_offsets(pose: DeliveryPose, hand: HandPose) -> np.ndarray:
     return out
 
 
+def object_hand(pose: DeliveryPose, hand: HandPose) -> np.ndarray:
+    """`T_object_hand` the object is placed with: the predicted hand, turned 180 deg about its
+    finger axis under `palm_side` when the object frame's origin lies behind its palm plane."""
+    T_oh = hand.matrix()
+    if pose.options.palm_side and float((inv_T(T_oh) @ np.array([0.0, 0.0, 0.0, 1.0]))[2]) < 0.0:
+        T_oh = T_oh @ np.diag([1.0, -1.0, -1.0, 1.0])
+    return T_oh
+
+
 def delivery_target(
     pose: DeliveryPose,
     hand: HandPose,
@@ -117,12 +135,13 @@ def delivery_target(
         raise ValueError(f"hand pose must be in the object frame, got frame {hand.frame!r}")
     T_og = _check_T(T_object_grasp, "T_object_grasp")
     T_wb = _check_T(T_world_base, "T_world_base")
-    T_oh = hand.matrix()
+    T_oh = object_hand(pose, hand)
     T_wh = presented_hand(pose, T_oh)
+    n = T_wh[:3, 2]
     T_wo = T_wh @ inv_T(T_oh)
+    T_wo[:3, 3] += pose.options.presentation_offset_m * n
     T_wg = T_wo @ T_og
     T_bg = inv_T(T_wb) @ T_wg
-    n = T_wh[:3, 2]
     return DeliveryTarget(
         pose=pose,
         hand=hand,

@@ -9,6 +9,23 @@ on the table 0.735 m up), and the turned template axes as they come, although th
 point the palm away from the robot in nearly every sample (the robot then hands the
 object in from the palm's side, beyond the hand).
 
+Two readings of the file, each what it says:
+
+- `"require_reference_ik": true`: a draw is kept only when the lab's UR5e has a
+  reference IK for it (`pipeline.evaluation.reference_ik`: the open gripper at the reach
+  sphere's centre, pointing into the palm, collision-free with the table and the hand).
+  Rejection sampling, seeded: draws come in blocks of `n` (palm positions, then angles, as
+  without the filter, so a file without it gives the same receivers as before) and each
+  is tried for the next receiver's hand (left and right still alternate); `draw_receivers`
+  records how many draws it took and how many were rejected. Under this lab's reading of
+  the frame only a few percent of draws pass (the palm faces away from the robot in most),
+  so the kept receivers are those the arm can hand to at all.
+- The static hand is open and does not close on the object, so the object is presented in
+  front of the palm: `delivery_pose` sets `DeliveryOptions.presentation_offset_m`
+  (`PRESENTATION_OFFSET_M`) and the chain delivers the object that far out along the palm
+  normal from where the hand predictor puts it in the hand. The study's seated receivers
+  keep the default 0.
+
 `delivery_pose` turns a receiver into the `DeliveryPose` the chain delivers to (the
 palm at the sampled position, no roll policy: the hand is where it is; the runner's
 hand volume, a forearm capsule behind the wrist included), and
@@ -20,6 +37,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -45,6 +63,8 @@ class ReceiverSampling:
     position_max: tuple[float, float, float]
     rpy_min_deg: tuple[float, float, float]
     rpy_max_deg: tuple[float, float, float]
+    require_reference_ik: bool = False
+    source: str = ""  # the file it was read from (named in errors)
 
 
 def load_sampling(path: str | Path | None = None) -> ReceiverSampling:
@@ -77,7 +97,11 @@ def load_sampling(path: str | Path | None = None) -> ReceiverSampling:
     for name, b in (("position_bounds_m", pos), ("rpy_bounds_deg", rpy)):
         if b.shape != (2, 3) or np.any(b[0] > b[1]):
             raise ValueError(f"{p}: sampling.{name} must be [min, max] of 3 numbers with min <= max")
-    return ReceiverSampling(normals, fingers, tuple(pos[0]), tuple(pos[1]), tuple(rpy[0]), tuple(rpy[1]))
+    require = s.get("require_reference_ik", False)
+    if not isinstance(require, bool):
+        raise ValueError(f"{p}: sampling.require_reference_ik must be true or false, got {require!r}")
+    return ReceiverSampling(normals, fingers, tuple(float(x) for x in pos[0]), tuple(float(x) for x in pos[1]),
+                            tuple(float(x) for x in rpy[0]), tuple(float(x) for x in rpy[1]), require, str(p))
 
 
 @dataclass(frozen=True)
@@ -90,6 +114,7 @@ class StaticReceiver:
     palm_normal: tuple[float, float, float]
     finger_direction: tuple[float, float, float]
     rpy_deg: tuple[float, float, float]
+    draw: int | None = None  # which draw of the seeded stream it is (0-based); None: built by hand
 
     @property
     def id(self) -> str:
@@ -113,21 +138,81 @@ def _rot_xyz(rpy_deg: np.ndarray) -> np.ndarray:
     return Rotation.from_euler("xyz", rpy_deg, degrees=True).as_matrix()
 
 
-def sample_receivers(n: int, seed: int, sampling: ReceiverSampling | None = None) -> list[StaticReceiver]:
-    """`n` receivers, seeded, left and right alternating (the first is left)."""
+#: Draws tried per receiver asked for before the sampling gives up (acceptance is a few percent).
+MAX_DRAWS_PER_RECEIVER = 1000
+
+
+@dataclass(frozen=True)
+class ReceiverSample:
+    """Sampled receivers and the draws behind them: `draws` tried, `rejected` of them without
+    a reference IK (0 when the file does not require one)."""
+
+    receivers: tuple[StaticReceiver, ...]
+    draws: int
+    rejected: int
+    require_reference_ik: bool
+
+
+def _receiver(index: int, draw: int, side: Side, pos: np.ndarray, rpy: np.ndarray, s: ReceiverSampling
+              ) -> StaticReceiver:
+    R = _rot_xyz(rpy)
+    normal = R @ np.asarray(s.palm_normal[side])
+    finger = R @ np.asarray(s.finger_direction[side])
+    return StaticReceiver(index, side, tuple(float(x) for x in pos), tuple(float(x) for x in normal),
+                          tuple(float(x) for x in finger), tuple(float(x) for x in rpy), draw)
+
+
+def draw_receivers(n: int, seed: int, sampling: ReceiverSampling | None = None, lab=None,
+                   accept: Callable[[StaticReceiver], bool] | None = None) -> ReceiverSample:
+    """`n` receivers, seeded, left and right alternating (the first is left), with the draws it took.
+
+    With `require_reference_ik` each draw is kept only when `accept(receiver)` holds,
+    by default the lab's reference IK (`pipeline.evaluation.reference_ik`; `lab`: the
+    shipped lab when None). Draws come in blocks of `n`, positions then angles.
+    """
+    if n < 1:
+        raise ValueError(f"receivers: need at least 1, got {n}")
     s = sampling or load_sampling()
+    if s.require_reference_ik and accept is None:
+        from pipeline.evaluation.reference_ik import ReferenceIK
+
+        if lab is None:
+            from pipeline.lab import load_lab
+
+            lab = load_lab()
+        accept = lambda r, _ik=ReferenceIK(lab): _ik.exists(r.T_world_hand())  # noqa: E731
     rng = np.random.default_rng(seed)
-    pos = rng.uniform(s.position_min, s.position_max, size=(n, 3))
-    rpy = rng.uniform(s.rpy_min_deg, s.rpy_max_deg, size=(n, 3))
-    out = []
-    for i in range(n):
-        side: Side = "left" if i % 2 == 0 else "right"
-        R = _rot_xyz(rpy[i])
-        normal = R @ np.asarray(s.palm_normal[side])
-        finger = R @ np.asarray(s.finger_direction[side])
-        out.append(StaticReceiver(i, side, tuple(float(x) for x in pos[i]), tuple(float(x) for x in normal),
-                                  tuple(float(x) for x in finger), tuple(float(x) for x in rpy[i])))
-    return out
+    out: list[StaticReceiver] = []
+    draws = 0
+    while len(out) < n:
+        if draws >= MAX_DRAWS_PER_RECEIVER * n:
+            raise ValueError(f"{s.source or 'receivers'}: sampling.require_reference_ik: only {len(out)} of {n} "
+                             f"receivers have a reference IK after {draws} draws")
+        pos = rng.uniform(s.position_min, s.position_max, size=(n, 3))
+        rpy = rng.uniform(s.rpy_min_deg, s.rpy_max_deg, size=(n, 3))
+        for k in range(n):
+            i = len(out)
+            side: Side = "left" if i % 2 == 0 else "right"
+            r = _receiver(i, draws, side, pos[k], rpy[k], s)
+            draws += 1
+            if not s.require_reference_ik or accept(r):
+                out.append(r)
+                if len(out) == n:
+                    break
+    return ReceiverSample(tuple(out), draws, draws - n, s.require_reference_ik)
+
+
+def sample_receivers(n: int, seed: int, sampling: ReceiverSampling | None = None, lab=None) -> list[StaticReceiver]:
+    """`n` receivers, seeded, left and right alternating (the first is left); see `draw_receivers`."""
+    return list(draw_receivers(n, seed, sampling, lab).receivers)
+
+
+#: How far out along the palm normal a static receiver's object is presented (metres). The reach
+#: sphere's near side lies REACH_OFFSET_M - REACH_RADIUS_M = 0.02 m in front of the palm; the
+#: thinnest held parts of the catalogue (a mug's handle, the scissors' loop) reach 0.021 m short of
+#: it where the hand predictor puts them. 0.06 m puts every object's grip, as the hand predictor
+#: places it for either hand, at least 0.02 m inside the sphere.
+PRESENTATION_OFFSET_M = 0.06
 
 
 #: Where the receiver's body is assumed behind the hand (for the pull at the release and the record).
@@ -141,8 +226,10 @@ def _away_from(base: np.ndarray, p: np.ndarray) -> np.ndarray:
     return a / max(float(np.linalg.norm(a)), 1e-9)
 
 
-def delivery_pose(r: StaticReceiver, robot_position) -> DeliveryPose:
-    """The chain's delivery pose for a static receiver: the palm where it was sampled."""
+def delivery_pose(r: StaticReceiver, robot_position, presentation_offset_m: float = PRESENTATION_OFFSET_M
+                  ) -> DeliveryPose:
+    """The chain's delivery pose for a static receiver: the palm where it was sampled, the object
+    presented `presentation_offset_m` out along the palm normal (the open hand does not close on it)."""
     from pipeline.delivery.pose import DeliveryOptions
 
     T = r.T_world_hand()
@@ -160,7 +247,8 @@ def delivery_pose(r: StaticReceiver, robot_position) -> DeliveryPose:
         facing_direction=tuple(float(x) for x in -back), position=tuple(float(x) for x in p),
         forearm_direction=tuple(float(x) for x in fa), extension_axis=None, wrist_extension_deg=0.0,
         hand_direction=tuple(float(x) for x in fa), rotation=mat, palm_normal=tuple(float(x) for x in T[:3, 2]),
-        hand_rotation=mat, side=r.side, options=DeliveryOptions(roll="minimal"),
+        hand_rotation=mat, side=r.side,
+        options=DeliveryOptions(roll="minimal", presentation_offset_m=presentation_offset_m, palm_side=True),
     )
 
 
