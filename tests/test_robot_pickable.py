@@ -112,6 +112,10 @@ def test_the_budget_goes_to_grasps_a_receiver_could_change(lab, toothbrush, monk
 
 @pytest.mark.slow
 def test_turns_are_skipped_only_for_grasps_no_turn_can_make_reachable(lab, toothbrush, hand, monkeypatch):
+    """Both shortcuts of the walk (no turn tried for a grasp the arm cannot pick without a receiver;
+    no key-pose search at a presentation whose delivery pose has no collision-free IK) answer
+    what the full search answers, turn by turn."""
+    from pipeline.robot.execution import HandoverRunner
     from pipeline.robot.reach import ReachChecker
 
     spec, V, F, T_pick = toothbrush
@@ -119,22 +123,31 @@ def test_turns_are_skipped_only_for_grasps_no_turn_can_make_reachable(lab, tooth
     pose = compute_delivery_pose(RECEIVER, robot_position=lab.T_world_base()[:3, 3])
     keep = np.flatnonzero(pickable(lab, make_scene(lab), T_pick, T_all) & ~from_below(T_pick, T_all))[:40]
     fast = ReachChecker(lab, make_scene(lab), V, F, T_pick, pose, hand)
-    skipped = []
-    real = ReachChecker._pick_possible
+    taken = {"pick": 0, "delivery": 0}
+    real_pick, real_delivery = ReachChecker._pick_possible, HandoverRunner.delivery_ik_possible
 
     def pick_possible(self, T):
         if self is not fast:
             return True  # the full search: every turn tried
-        ok = real(self, T)
-        skipped.append(not ok)
+        ok = real_pick(self, T)
+        taken["pick"] += not ok
+        return ok
+
+    def delivery_ik_possible(self, task):
+        if self is not fast.runner:
+            return True, True  # the full search: every variant searched
+        ok = real_delivery(self, task)
+        taken["delivery"] += not any(ok)
         return ok
 
     monkeypatch.setattr(ReachChecker, "_pick_possible", pick_possible)
+    monkeypatch.setattr(HandoverRunner, "delivery_ik_possible", delivery_ik_possible)
     full = ReachChecker(lab, make_scene(lab), V, F, T_pick, pose, hand)
     assert len(fast.offsets) > 1
     for i in keep:
-        assert fast(T_all[i])[0] == full(T_all[i])[0], i
-    assert any(skipped)  # the shortcut was taken for some, and changed no answer
+        assert fast(T_all[i], int(i))[0] == full(T_all[i], int(i))[0], i
+    assert fast.roll_of == full.roll_of  # found at the same turn
+    assert taken["delivery"] > 0  # the shortcut was taken for some, and changed no answer
 
 
 def test_a_trial_whose_feasible_grasps_are_all_unreachable_is_a_plan_failure(lab, monkeypatch):

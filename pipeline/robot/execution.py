@@ -303,8 +303,12 @@ def joint_detours(q_start, q_goal, home=None, ends=(), starts=()) -> list[np.nda
 
 
 class HandoverFailure(RuntimeError):
-    def __init__(self, stage: str, message: str):
+    """A stage that cannot be done; `past_pick` (key-pose search only): some variant's pick was found,
+    so the failure lies in the delivery."""
+
+    def __init__(self, stage: str, message: str, past_pick: bool = False):
         self.stage = stage
+        self.past_pick = past_pick
         super().__init__(message)
 
 
@@ -462,17 +466,20 @@ class HandoverRunner:
         return None
 
     # ------------------------------------------------------------------ IK of the key poses
-    def choose_key_poses(self, task: HandoverTask, q_home: np.ndarray) -> KeyPoses:
+    def choose_key_poses(self, task: HandoverTask, q_home: np.ndarray, flips: tuple[bool, ...] = (False, True)
+                         ) -> KeyPoses:
+        """Key poses for the grasp or its twin (`flips`: the variants to try, in order)."""
         t0 = time.perf_counter()
         try:
-            return self._choose(task, q_home)
+            return self._choose(task, q_home, flips)
         finally:
             self._ik_s += time.perf_counter() - t0
 
-    def _choose(self, task: HandoverTask, q_home: np.ndarray) -> KeyPoses:
+    def _choose(self, task: HandoverTask, q_home: np.ndarray, flips: tuple[bool, ...] = (False, True)) -> KeyPoses:
         reasons: list[str] = []
+        self._past_pick = False
         try:
-            for flip in (False, True):
+            for flip in flips:
                 keys = self._choose_variant(task, q_home, flip, reasons)
                 if keys is not None:
                     return keys
@@ -480,7 +487,27 @@ class HandoverRunner:
             self._reset_hold()
             raise
         self._reset_hold()
-        raise HandoverFailure("plan", "; ".join(reasons))
+        raise HandoverFailure("plan", "; ".join(reasons), past_pick=self._past_pick)
+
+    def delivery_ik_possible(self, task: HandoverTask) -> tuple[bool, bool]:
+        """Per variant (the grasp, its twin): whether the delivery pose has a collision-free IK branch,
+        the object held and the receiver in the scene: the condition the key-pose search checks
+        after the pick's, here alone and first (a few IK calls where the pick costs straight moves).
+        A grasp wider than the gripper opens is left to the search, which says so."""
+        out = []
+        try:
+            for flip in (False, True):
+                T_og = task.T_object_grasp @ (make_T(rot_z(np.pi)) if flip else np.eye(4))
+                opening = grasp_width(task.vertices, task.faces, T_og, self.lab.gripper.max_opening_m)
+                if opening > self.lab.gripper.max_opening_m:
+                    out.append(True)
+                    continue
+                self._set_held(task, inv_T(T_og))
+                self._set_opening(opening)
+                out.append(self._any_valid_ik(task.target.T_world_object @ T_og, 0.0, touch=True))
+        finally:
+            self._reset_hold()
+        return out[0], out[1]
 
     def _reset_hold(self) -> None:
         self._set_held(None, None)
@@ -553,6 +580,7 @@ class HandoverRunner:
             return None
         if pick_only:
             return True
+        self._past_pick = True
         self._set_held(task, T_grasp_object)
         self._set_opening(opening)
         dels = ik_all(self._flange(T_del), self.limits, found[2])

@@ -60,18 +60,22 @@ class ReachChecker:
 
     def __call__(self, T_object_grasp: np.ndarray, index: int | None = None) -> tuple[bool, str | None]:
         t0 = time.perf_counter()
+        T = np.asarray(T_object_grasp, float)
         try:
             first = None
+            pick_checked = False
             for k, (pose, r) in enumerate(zip(self.poses, self.offsets)):
-                ok, why = self._check(np.asarray(T_object_grasp, float), pose)
+                ok, why, past_pick = self._check(T, pose)
                 if ok:
                     if index is not None:
                         self.roll_of[index] = float(r)
                     return True, None
                 if k == 0:
                     first = why
-                    if len(self.poses) > 1 and not self._pick_possible(np.asarray(T_object_grasp, float)):
-                        return False, why  # no turn of the hand helps a grasp the arm cannot even pick
+                if len(self.poses) > 1 and not past_pick and not pick_checked and why != DELIVERY_IK_REASON:
+                    pick_checked = True
+                    if not self._pick_possible(T):
+                        return False, first  # no turn of the hand helps a grasp the arm cannot even pick
             if len(self.offsets) > 1:
                 first += f" (also at {len(self.offsets) - 1} other turns about the hand axis)"
             return False, first
@@ -95,7 +99,11 @@ class ReachChecker:
             self.scene.set_held(None, None, None)
             self.scene.set_opening(self.lab.gripper.max_opening_m)
 
-    def _check(self, T_og: np.ndarray, pose) -> tuple[bool, str | None]:
+    def _check(self, T_og: np.ndarray, pose) -> tuple[bool, str | None, bool]:
+        """The key-pose search at one presentation: (reachable, reason, whether a pick was found).
+
+        The variants whose delivery pose has no collision-free IK are not searched (the
+        search would refuse them after the pick's straight moves)."""
         from pipeline.delivery.target import delivery_target
         from pipeline.robot.execution import HandoverFailure, HandoverTask
 
@@ -103,13 +111,20 @@ class ReachChecker:
             target = delivery_target(pose, self.hand, T_og, self.lab.T_world_base())
             self.scene.set_hand(HandVolume.from_hand(target.T_world_hand))
             task = HandoverTask(T_og, self.vertices, self.faces, self.T_pick, target)
-            self.runner.choose_key_poses(task, self.home)
-            return True, None
+            flips = tuple(f for f, ok in zip((False, True), self.runner.delivery_ik_possible(task)) if ok)
+            if not flips:
+                return False, DELIVERY_IK_REASON, False
+            self.runner.choose_key_poses(task, self.home, flips)
+            return True, None, True
         except HandoverFailure as e:
-            return False, str(e)
+            return False, str(e), e.past_pick
         finally:
             self.scene.set_held(None, None, None)
             self.scene.set_opening(self.lab.gripper.max_opening_m)
+
+
+#: The reason recorded for a grasp whose delivery pose has no collision-free IK in either variant.
+DELIVERY_IK_REASON = "delivery: no collision-free IK at the delivery pose in either variant"
 
 
 _PICKABLE: OrderedDict[bytes, np.ndarray] = OrderedDict()
