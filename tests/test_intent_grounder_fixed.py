@@ -86,3 +86,25 @@ def test_the_intent_with_its_trace_round_trips_and_an_older_record_still_reads()
     del d["decided_by"], d["trace"]  # a session logged before these fields existed
     old = from_jsonable(Intent, d)
     assert (old.object, old.decided_by, old.trace) == ("scissors", "", ())
+
+
+@pytest.mark.parametrize(
+    "said, scene",
+    [
+        ("Pass me the teapot, would you.", ["mug", "bottle", "pan"]),
+        ("Chuck us the lighter, I'm doing the birthday candles.", ["flashlight", "marker", "mug"]),
+        ("can you pass me the spork please", ["knife", "spatula", "mug"]),
+    ],
+)
+def test_a_thing_outside_the_catalogue_asks_without_offering_a_neighbour(said, scene):
+    it = grounder().ground(said, scene)
+    assert (it.object, it.ambiguous, it.candidates, it.decided_by) == (None, True, (), "other_thing")
+    assert it.needs_clarification
+
+
+def test_after_a_correction_the_object_taken_back_is_not_answered():
+    scene = ["pliers", "wrench", "screwdriver"]
+    said = ("Pass me the pliers, actually no, that's a big nut, the pliers will only chew up the corners, "
+            "I need the proper thing that fits right over it")
+    it = grounder().ground(said, scene)
+    assert it.object != "pliers" and "pliers" in it.excluded and "pliers" not in it.candidates

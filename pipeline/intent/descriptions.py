@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from typing import Mapping, Sequence
 
-from pipeline.intent.lexicon import CLAUSE_OPENERS, STOP_WORDS, noun_stems
+from pipeline.intent.lexicon import CLAUSE_OPENERS, STOP_WORDS, noun_stems, verb_stem
 
 #: A description of the thing by its parts: "the one with the cap", "you hold by the handle".
 _DESCRIBING = re.compile(r"\b(?:with|by|has|having|has got|got|runs on|takes)\s+(.+)$")
@@ -172,15 +172,26 @@ _ASKED_THING = re.compile(
 )
 
 
-def unknown_thing(content: str, known: frozenset[str]) -> str | None:
+def unknown_thing(content: str, known: frozenset[str], cues: frozenset[str] = frozenset()) -> str | None:
     """The thing a request to hand something over names by a word the catalogue does not
     know ("pass me the teapot": no object is called that, no part, no look), else None: the
-    robot must ask rather than hand over the nearest object."""
+    robot must ask rather than hand over the nearest object. A name made up from what a
+    catalogue object does or works on ("the screw puller", "the nail banger": a word of
+    `cues`, the stems of the objects' use words) is left to the use phrases."""
     m = _ASKED_THING.match(content)
     if m is None:
         return None
-    head = m.group(1).split()[-1]
+    words = m.group(1).split()
+    head = words[-1]
     if (head in known or head.endswith(("ing", "est")) or head in RELATIVE_WORDS
             or (head.endswith("s") and head[:-1] in known)):
         return None
+    if any(verb_stem(w) in cues for w in words[:-1]) or (head.endswith("er") and _doer_stem(head) in cues):
+        return None
     return m.group(1)
+
+
+def _doer_stem(word: str) -> str:
+    """'puller' -> 'pull', 'cutter' -> 'cut', 'flipper' -> 'flip': the verb of a doer noun."""
+    w = word[:-2]
+    return w[:-1] if len(w) > 3 and w[-1] == w[-2] and w[-1] not in "ls" else w

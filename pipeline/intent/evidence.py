@@ -30,6 +30,10 @@ from pipeline.intent.words import load_words
 
 # ---------------------------------------------------------------------- word patterns
 _WORDS = load_words()
+#: An apology after a correction marker ("sorry, my English"): words.yaml `apologies`.
+_APOLOGY = re.compile(r"^(?:" + "|".join(re.escape(a) for a in sorted(_WORDS.apologies, key=len, reverse=True))
+                      + r")\b") if _WORDS.apologies else re.compile(r"(?!x)x")
+
 #: How a request opens before what is wanted ("can you pass me", "i want to"): words.yaml `carriers`.
 _CARRIER = _WORDS.carrier_pattern()
 
@@ -265,8 +269,8 @@ def correction_stage(clean: CleanRequest, lexicon: Lexicon) -> CleanRequest:
     sorry, I'm cutting cheese" (corrected to a name, then went on talking), or "the wrench
     by the handle, actually I'll take it by the head" (only the part held was corrected:
     the name stands, the new part wins)."""
-    if (len(clean.corrected) >= 2 and not lexicon.mentions(clean.positive)
-            and lexicon.mentions(clean.corrected[-1])):
+    if ((len(clean.corrected) >= 2 or _APOLOGY.match(clean.positive)) and not lexicon.mentions(clean.positive)
+            and lexicon.mentions(clean.corrected[-1])):  # "... screwdriver, sorry, my English"
         return clean.with_correction_kept()
     if clean.corrected and (not remove_holding(clean.positive, keep_empty=True)
                             or _HOLDING_CLAUSE.match(clean.positive)):  # "... hold on, let me take it round the body"
@@ -303,11 +307,18 @@ def exclusion_stage(clean: CleanRequest, scene: Sequence[str], lexicon: Lexicon,
     for span in clean.negative:
         mentions = lexicon.mentions(span)
         corrected = span in clean.corrected
+        if not mentions and not corrected and span in _POINTING_BACK:  # "the scissors... no, not those"
+            back = last_named_before(lexicon, clean.text, span, scene)
+            if back is not None and back not in excluded and not said_after(lexicon, clean.text, f"not {span}", back):
+                excluded.append(back)
+            continue
         for m in mentions:
             if m.by_head or m.object not in scene or m.object in excluded:
                 continue
+            # a shared head noun ("not the brush for the teeth") says nothing about which was said last
+            shared = any(o.phrase == m.phrase and o.object != m.object for o in mentions)
             kept = (m.object in turned_to) if corrected else (
-                m.object in said and not last_said_in(lexicon, clean.text, span, m.object))
+                m.object in said and (shared or not last_said_in(lexicon, clean.text, span, m.object)))
             if not kept:
                 excluded.append(m.object)
         if not mentions and span not in clean.corrected and negated_description(span, clean.text):
@@ -327,6 +338,26 @@ _TURNING = frozenset("i i'll i'd i'm take have grab hold want need mean like jus
 def opens_with(positive: str, mention: Mention) -> bool:
     """Whether the wanted text opens with this name (only words of asking before it)."""
     return all(w in _TURNING for w in positive[: mention.start].split())
+
+
+#: A negated pronoun points back at the thing named last: "the scissors... oh no, not those".
+_POINTING_BACK = frozenset({"those", "that", "that one", "them", "it", "this", "this one", "these", "those ones"})
+
+
+def last_named_before(lexicon: Lexicon, text: str, span: str, scene: Sequence[str]) -> str | None:
+    """The scene object named last before the negated `span` in the whole request, else None."""
+    at = text.rfind(f"not {span}")
+    if at < 0:
+        return None
+    before = [m for m in lexicon.mentions(text[:at]) if m.object in scene and not m.by_head and not m.located]
+    return max(before, key=lambda m: m.start).object if before else None
+
+
+def said_after(lexicon: Lexicon, text: str, span: str, obj: str) -> bool:
+    """Whether the object is named again after the last occurrence of `span` in the text."""
+    at = text.rfind(span)
+    return at >= 0 and any(m.object == obj and not m.by_head and m.start >= at + len(span)
+                           for m in lexicon.mentions(text))
 
 
 def last_said_in(lexicon: Lexicon, text: str, span: str, obj: str) -> bool:
@@ -389,7 +420,7 @@ def description_stage(content: str, open_ids: Sequence[str], lexicon: Lexicon, m
             described = described_objects(late, open_ids, lexicon.describing_words, sizes_if_said(lexicon, late))
     other = lexicon.other_thing(content, asked) or lexicon.shadowing_thing(content)
     if other is None and asked and not mentions.every:
-        other = unknown_thing(content, lexicon.known_words)
+        other = unknown_thing(content, lexicon.known_words, lexicon.use_stems)
     return Description(tuple(described), only_described(content), unverifiable_description(content), other)
 
 

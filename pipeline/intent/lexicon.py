@@ -96,7 +96,8 @@ _ALREADY_HELD = re.compile(
 #: After a thing's name, a clause that says something about it ("the nail for the frame is
 #: only halfway in", "the drill bit's too big"): a statement, not a request for the thing.
 _STATEMENT_AFTER = re.compile(
-    r"^(?:'s\b|\s+(?:\w+\s+){0,3}?(?:is|are|was|were|keeps|won't|isn't|doesn't|needs|looks|came|broke|fell)\b)"
+    r"^(?:'s\b|\s+(?:\w+\s+){0,4}?(?:is|are|was|were|keeps|won't|isn't|doesn't|needs|need|looks|came|broke|fell"
+    r"|still|have|has|got)\b)"
 )
 #: What comes before a thing that is asked for: "where's the", "can i have a" (carriers removed).
 _ASKED_FOR = re.compile(
@@ -189,6 +190,8 @@ class Lexicon:
         self.known_words: frozenset[str] = frozenset(self._known_words(catalogue))
         self.activities: dict[str, frozenset[str]] = {o.id: self._activities(o) for o in catalogue}
         self.cue_words: dict[str, frozenset[str]] = {o.id: self._cue_words(o.id) for o in catalogue}
+        #: stems of every object's activities and cue words: what a made-up name may be built from
+        self.use_stems: frozenset[str] = frozenset().union(*self.activities.values(), *self.cue_words.values())
         self._part_re: dict[str, re.Pattern[str]] = {}
 
     def _known_words(self, catalogue: Catalogue) -> set[str]:
@@ -309,8 +312,8 @@ class Lexicon:
         if pattern is None:
             return None
         m = pattern.match(content)
-        if m is None or _STATEMENT_AFTER.match(content[m.end(1):]):
-            return None
+        if m is None or _STATEMENT_AFTER.match(re.sub(r"^(?:es|s)\b", "", content[m.end(1):])):
+            return None  # "the wall plugs for the rail need holes": a statement, not a request
         return m.group(1)
 
     def part_mention(self, object_id: str, text: str) -> str | None:

@@ -53,7 +53,8 @@ class CleanRequest:
         last = self.corrected[-1]
         negative = list(self.negative)
         negative.remove(last)
-        return replace(self, positive=f"{kept if kept is not None else last} {self.positive}".strip(),
+        kept_text = re.sub(r"\s*,\s*", " ", kept if kept is not None else last)
+        return replace(self, positive=f"{kept_text} {self.positive}".strip(),
                        negative=tuple(negative), corrected=self.corrected[:-1])
 
 

@@ -63,11 +63,12 @@ class WordLists(_Model):
     carriers: list[str] = Field(min_length=1)
     carrier_openers: list[str] = Field(default_factory=list)
     held_part_words: list[str] = Field(min_length=1)
+    apologies: list[str] = Field(default_factory=list)
     examples: WordExamples = Field(default_factory=WordExamples)
 
     _lists = ("fillers", "filler_phrases", "vocatives", "correction_markers", "pause_correction_markers",
               "negation_cues", "negation_end",
-              "carrier_openers", "held_part_words")
+              "carrier_openers", "held_part_words", "apologies")
 
     @field_validator(*_lists)
     @classmethod

@@ -72,6 +72,12 @@ carrier_openers: [so, and, ok, okay, well, hey, robot, yo, oi, right]
 # what is wanted. (Which part of which object is read from the catalogue's parts.)
 held_part_words: [handle, handles, body, neck, grip, grips, head, barrel, blade, blades, jaws, shaft, cap]
 
+# Said after a correction marker ("the screw... screwdriver, sorry, my English"), these
+# apologise and correct nothing: the name said before the marker is the one wanted.
+apologies: [my english, my bad, my mistake, silly me, i'm not awake, i'm half asleep, i'm tired, i'm muddled,
+            i'm getting muddled, i get muddled, i forgot the word, wrong word, brain fog, excuse me, i'm all over the place,
+            i can't think, i can't remember the word, what's it called, whatever it's called]
+
 examples:
   corrections:
     - {said: "the hammer, no wait, the wrench", positive: "the wrench", ruled_out: ["the hammer"]}
