@@ -299,3 +299,58 @@ def test_a_thing_said_by_its_shape_is_described_by_its_parts(lex):
 )
 def test_everyday_and_trade_names_name_catalogue_objects(lex, said, scene, obj):
     assert analyse(said, scene, lex).named == (obj,)
+
+
+@pytest.mark.parametrize(
+    "said, scene, excluded, named",
+    [
+        # a negated pronoun points back at the thing named before it
+        ("The scissors for this wire... oh no, not those, they'll be ruined, the pliers.",
+         ["scissors", "pliers", "bottle"], ("scissors",), ("pliers",)),
+        ("the knife, no, not that one, the scissors", ["knife", "scissors"], ("knife",), ("scissors",)),
+        # an apology after the marker corrects nothing
+        ("Uh, give me the, the screw... screwdriver, sorry, my English.", ["screwdriver", "drill", "marker"],
+         (), ("screwdriver",)),
+        # a shared head noun in the negation ("brush") does not rule out the brush asked for
+        ("The brush for the hair, not the brush for the teeth.", ["toothbrush", "hairbrush", "bottle"],
+         (), ("hairbrush", "toothbrush")),
+    ],
+)
+def test_what_a_negation_or_an_apology_refers_to(lex, said, scene, excluded, named):
+    ev = analyse(said, scene, lex)
+    assert (ev.excluded, ev.named) == (excluded, named)
+
+
+@pytest.mark.parametrize(
+    "said, scene",
+    [
+        ("Give me the screw puller.", ["screwdriver", "pliers", "hammer"]),  # a name made of a use word
+        ("pass me the nail banger", ["hammer", "pliers"]),  # a doer of a use verb
+        # statements about other things, not requests for them (plurals included)
+        ("These cooking apples for the crumble still have their skins and cores in, and I need them peeled.",
+         ["knife", "pan", "mug"]),
+        ("The wall plugs for the curtain rail need holes in the brick first.", ["drill", "hammer", "screwdriver"]),
+    ],
+)
+def test_made_up_names_and_statements_are_left_to_the_uses(lex, said, scene):
+    assert analyse(said, scene, lex).description.other_thing is None
+
+
+def test_one_of_several_things_is_not_a_description(lex):
+    ev = analyse("One of the little links on my glasses chain has come open and I want to squeeze it shut.",
+                 ["wrench", "pliers", "knife"], lex)
+    assert ev.described == ()
+
+
+@pytest.mark.parametrize(
+    "text, obj, part",
+    [
+        ("i'm holding the nail with my left give me something", "hammer", None),  # a workpiece held, not a part
+        ("i'll hold it by the tube with the switch on", "flashlight", "barrel"),
+        ("hold it by the loop", "mug", "handle"),
+        ("i'll hold it by the claw", "hammer", "head"),
+        ("by the handle please", "hammer", "handle"),
+    ],
+)
+def test_a_part_held_is_read_from_its_name_or_a_word_of_its_description(lex, text, obj, part):
+    assert lex.part_mention(obj, text) == part

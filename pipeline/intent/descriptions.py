@@ -14,12 +14,16 @@ from typing import Mapping, Sequence
 from pipeline.intent.lexicon import CLAUSE_OPENERS, STOP_WORDS, noun_stems, verb_stem
 
 #: A description of the thing by its parts: "the one with the cap", "you hold by the handle".
-_DESCRIBING = re.compile(r"\b(?:with|by|has|having|has got|got|runs on|takes)\s+(.+)$")
+_DESCRIBING = re.compile(
+    r"\b(?:with|by|has(?!\s+(?:come|gone|been|just|already|broken|fallen|started|stopped)\b)|having|has got|got|runs on|takes)"
+    r"\s+(.+)$"
+)
 #: The requests that describe rather than name or use: "the one ...", "the thing ...", "something ...",
 #: or a thing said by its shape ("the metal tube with the glass in front").
 DESCRIBED_THING = re.compile(
     r"^(?:(?:the|a|an|that|this|whichever|which)\s+)?(?:\w+\s+){0,2}"
-    r"(?:one|thing|tool|object|item|gadget|tube|cylinder|stick|rod|container|implement|utensil)s?\b|^something\b"
+    r"(?:one(?!\s+of\b)|thing|tool|object|item|gadget|tube|cylinder|stick|rod|container|implement|utensil)s?\b"
+    r"|^something\b"
 )
 #: Words of size: compared between the objects on the table, not looked up.
 #: word -> (measure, +1 for the largest / -1 for the smallest)

@@ -192,7 +192,7 @@ class Lexicon:
         self.cue_words: dict[str, frozenset[str]] = {o.id: self._cue_words(o.id) for o in catalogue}
         #: stems of every object's activities and cue words: what a made-up name may be built from
         self.use_stems: frozenset[str] = frozenset().union(*self.activities.values(), *self.cue_words.values())
-        self._part_re: dict[str, re.Pattern[str]] = {}
+        self._part_re: dict[str, tuple[re.Pattern[str], ...]] = {}
 
     def _known_words(self, catalogue: Catalogue) -> set[str]:
         texts = []
@@ -320,18 +320,27 @@ class Lexicon:
         """A part the participant says they will hold: "by the body", "I'll hold the handle",
         "I take it from the blade"; or a word of one part's description only ("by the tube":
         the flashlight's barrel, "the tube holding the batteries")."""
-        pattern = self._part_re.get(object_id)
-        if pattern is None:
+        patterns = self._part_re.get(object_id)
+        if patterns is None:
             words = self._part_words_alone(object_id)
-            alternation = "|".join(re.escape(w) for w in sorted(words, key=len, reverse=True))
-            pattern = re.compile(
-                rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at|a?round|(?:i'll|i will) take|(?:up\s+)?near|close to"
-                rf"|(?:take|taking|hold|grab|grip) it from)\s+"
-                rf"(?:it\s+(?:by|a?round|from)\s+)?(?:the|its|it's)\s+(?:(?:metal|plastic|rubber|wooden|bottom|top|long|short|middle|thick|thin)\s+)?({alternation})\b"
+            names = "|".join(re.escape(normalise(p)) for p in sorted(self.parts[object_id], key=len, reverse=True))
+            described = "|".join(re.escape(w) for w in sorted(set(words) - set(map(normalise, self.parts[object_id])),
+                                                               key=len, reverse=True)) or r"(?!x)x"
+            adjective = r"(?:(?:metal|plastic|rubber|wooden|bottom|top|long|short|middle|thick|thin)\s+)?"
+            patterns = (
+                re.compile(
+                    rf"\b(?:by|hold(?:ing)?|grab(?:bing)?|grip(?:ping)?|take it by|grab it by|at|a?round|(?:i'll|i will) take|(?:up\s+)?near|close to"
+                    rf"|(?:take|taking|hold|grab|grip) it from)\s+"
+                    rf"(?:it\s+(?:by|a?round|from)\s+)?(?:the|its|it's)\s+{adjective}({names})\b"),
+                # a description's word only after "hold it by", "by", "from": "holding the nail" names a workpiece
+                re.compile(rf"\b(?:(?:hold|take|grab|grip)\s+it\s+)?(?:by|a?round|from)\s+(?:the|its)\s+{adjective}({described})\b"),
             )
-            self._part_re[object_id] = pattern
-        m = pattern.search(text)
-        return self._part_words_alone(object_id).get(m.group(1)) if m else None
+            self._part_re[object_id] = patterns
+        for pattern in patterns:
+            m = pattern.search(text)
+            if m:
+                return self._part_words_alone(object_id).get(m.group(1))
+        return None
 
     def _part_words_alone(self, object_id: str) -> dict[str, str]:
         """Words that name one part of an object: its part names, and the nouns of one

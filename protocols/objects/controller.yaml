@@ -10,7 +10,7 @@ parts:
 uses:
   - verb: play
     phrases: [play a game, play video games, game, play with my friends, pause the game, play this level, play on the console, finish this level, beat the boss, unpause the game, play online, have a go on the game, play fifa, play minecraft, play mario kart, play a racing game]
-    situations: [this dungeon has me stuck, my mates are waiting for me in the lobby, the squad needs a fourth player, we need a second player for co op, i want to grind some levels tonight, let's have a round of fortnite, the tournament starts in five minutes, fancy a quick match, let's carry on with my save file]
+    situations: [this dungeon has me stuck, my mates are waiting for me in the lobby, the squad needs a fourth player, we need a second player for co op, i want to grind some levels tonight, let's have a round of fortnite, the tournament starts in five minutes, fancy a quick match, let's carry on with my save file, it's my turn on the game, everyone's waiting for me to join the match]
     human_part: grips
   - verb: control
     phrases: [steer the car in the game, control the drone, move the character, fly the plane in the game, aim in the game, drive the car in the game]

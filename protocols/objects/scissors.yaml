@@ -10,7 +10,7 @@ parts:
 uses:
   - verb: cut
     phrases: [cut paper, cut a ribbon, cut this out, cut out a coupon, cut some fabric, give a haircut, cut my hair, cut the flowers, cut the wrapping paper, cut out shapes, cut the thread, cut pictures out of a magazine, make my fringe shorter, cut out the pattern, cut a piece of paper, cut the photo to size, give the kids a haircut, cut the paper in half]
-    situations: [this photo is too big for the frame, clip the recipe out of the newspaper, my fringe is in my eyes, my hair is getting too long at the back, the flower stems are too long for the vase, the sewing pattern is still on the big sheet, the curtain fabric is too long for the window, the ends of my hair are all split, there's chewing gum stuck in her hair, gum stuck in my hair]
+    situations: [this photo is too big for the frame, clip the recipe out of the newspaper, my fringe is in my eyes, my hair is getting too long at the back, the flower stems are too long for the vase, the sewing pattern is still on the big sheet, the curtain fabric is too long for the window, the ends of my hair are all split, there's chewing gum stuck in her hair, gum stuck in my hair, the tag on the new school jumper is scratchy, the kids' craft sheet needs cutting out]
     human_part: handles
   - verb: trim
     phrases: [trim, trim the thread, trim the edges, snip the tag off, cut the label off my shirt, trim my beard, trim my moustache]
