@@ -38,7 +38,8 @@ _APOLOGY = re.compile(r"^(?:" + "|".join(re.escape(a) for a in sorted(_WORDS.apo
 _CARRIER = _WORDS.carrier_pattern()
 
 _GENERIC_HEAD = re.compile(
-    r"^(?:(?:the|a|an|that|this|my|your)\s+)?(?:\w+\s+)?(?:thing|one|tool|utensil|object|item|gadget|device|stuff|(?:bit|piece) of kit)s?\b"
+    r"^(?:(?:the|a|an|that|this|my|your)\s+)?(?:\w+\s+)?(?:thing|one|tool|utensil|object|item|gadget|device|stuff|(?:bit|piece) of kit"
+    r"|thingy|thingie|thingamajig|thingamabob|thingummy|whatsit|whatchamacallit|doodah|doohickey|doodad|gizmo|contraption)s?\b"
     r"\s*(?:(?:that|which|i|you|we)\s+)?(?:(?:can|could|use|need|would|will)\s+)*(?:to\s+|for\s+|with\s+)?"
     r"|^(?:something|anything|whatever|what)\s+(?:(?:do|does|did|can|could|should|would|will)\s+)?"
     r"(?:(?:i|you|we|people)\s+)?(?:(?:can|could|use|need|would|will|usually)\s+)*(?:to\s+|for\s+|with\s+)?"
@@ -90,7 +91,8 @@ INSIDE = re.compile(
 _NOT_A_VERB = STOP_WORDS | DETERMINERS | frozenset("she he they we're they're you're there's".split())
 
 #: Asking for a thing to be handed over ("pass me", "can I have", "I need"), said before what is wanted.
-_HANDOVER = re.compile(r"\b(?:pass|give|hand|bring|get|chuck|toss|fetch|grab|lend|borrow|have|want|need|like)\b")
+_HANDOVER = re.compile(
+    r"\b(?:pass|give|hand|bring|get|chuck|toss|fetch|grab|lend|borrow|have|want|need|like|gimme|after|looking for|seen)\b")
 
 #: "..., so give me the one with the lens": a request to hand over said after the situation.
 _LATE_HANDOVER = re.compile(r"\b(?:give|pass|hand|bring|get|chuck|toss|fetch|grab)\s+(?:me|us)\s+(?=\S)")
@@ -269,8 +271,8 @@ def correction_stage(clean: CleanRequest, lexicon: Lexicon) -> CleanRequest:
     sorry, I'm cutting cheese" (corrected to a name, then went on talking), or "the wrench
     by the handle, actually I'll take it by the head" (only the part held was corrected:
     the name stands, the new part wins)."""
-    if ((len(clean.corrected) >= 2 or _APOLOGY.match(clean.positive)) and not lexicon.mentions(clean.positive)
-            and lexicon.mentions(clean.corrected[-1])):  # "... screwdriver, sorry, my English"
+    if clean.corrected and ((len(clean.corrected) >= 2 or _APOLOGY.match(clean.positive)) and not lexicon.mentions(clean.positive)
+            and lexicon.mentions(clean.corrected[-1]))):  # "... screwdriver, sorry, my English"
         return clean.with_correction_kept()
     if clean.corrected and (not remove_holding(clean.positive, keep_empty=True)
                             or _HOLDING_CLAUSE.match(clean.positive)):  # "... hold on, let me take it round the body"

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: drill
 name: Cordless drill
-synonyms: [drill, power drill, cordless drill, electric drill, drill driver, drill gun, battery drill, power tool, dewalt, makita, bosch drill, black and decker, ryobi, milwaukee, hammer drill, impact driver, drill/driver, power driver, combi drill, drill machine, drilling machine, screw gun, driver drill, hilti, festool, metabo, cordless, sds drill, sds, hammer action drill, boring machine, drill-driver, drilling tool]
+synonyms: [drill, power drill, cordless drill, electric drill, drill driver, drill gun, battery drill, power tool, dewalt, makita, bosch drill, black and decker, ryobi, milwaukee, hammer drill, impact driver, drill/driver, power driver, combi drill, drill machine, drilling machine, screw gun, driver drill, hilti, festool, metabo, cordless, sds drill, sds, hammer action drill, boring machine, drill-driver, drilling tool, combi, impact]
 parts:
   - name: handle
     description: the pistol grip with the trigger, the reverse switch and the battery pack at its foot

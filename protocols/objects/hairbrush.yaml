@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: hairbrush
 name: Hairbrush
-synonyms: [hairbrush, hair brush, brush, paddle brush, detangling brush, tangle teezer, denman, mason pearson, bristle hairbrush, round brush, radial brush, styling brush, vent brush, wet brush, boar bristle brush, cushion brush, paddle hairbrush, brush for hair]
+synonyms: [hairbrush, hair brush, brush, paddle brush, detangling brush, tangle teezer, denman, mason pearson, bristle hairbrush, round brush, radial brush, styling brush, vent brush, wet brush, boar bristle brush, cushion brush, paddle hairbrush, brush for hair, detangler]
 parts:
   - name: handle
     description: the grip

@@ -30,7 +30,10 @@ negation_end: [but, just, only, give, pass, hand, i, "i'd", "i'll", can, could, 
 # How a request opens before what is wanted ("can you pass me", "i want to"): regular
 # expressions, tried in this order at the start of the request, removed repeatedly.
 carriers:
-  - '(?:can|could|would|will) (?:you|i) (?:please |just )?(?:pass|give|hand|get|have|bring|put|pop|stick)(?: me| it)?'
+  - '(?:can|could|would|will) (?:you|i|u|ya|ye) (?:please |just |maybe )?(?:pass|give|hand|get|have|bring|put|pop|stick|chuck|grab|toss|fetch|lend|find)(?: me| it| us)?'
+  - '(?:would|do) you mind (?:passing|giving|handing|getting|bringing|grabbing|fetching)(?: me| us)?'
+  - "(?:i'm|i am) (?:after|looking for)"
+  - 'have you (?:seen|got)'
   - "i(?:'d| would) like(?: to)?"
   - 'i want(?: to)?'
   - 'i need(?: to)?'
@@ -105,6 +108,10 @@ examples:
     - {said: "could I borrow the scissors", content: "the scissors"}
     - {said: "I'm cooking an omelette", content: "cooking an omelette"}
     - {said: "yo gimme the controller", content: "the controller"}
+    - {said: "can you chuck me the drill", content: "the drill"}
+    - {said: "would you mind passing me the drill", content: "the drill"}
+    - {said: "I'm after the ten mil spanner", content: "the ten mil spanner"}
+    - {said: "I'm looking for the teapot", content: "the teapot"}
     - {said: "I'll take the spatula", content: "the spatula"}
     - {said: "I'll take a look at it", content: "i'll take a look at it"}
   held_parts:
