@@ -271,8 +271,9 @@ def correction_stage(clean: CleanRequest, lexicon: Lexicon) -> CleanRequest:
     sorry, I'm cutting cheese" (corrected to a name, then went on talking), or "the wrench
     by the handle, actually I'll take it by the head" (only the part held was corrected:
     the name stands, the new part wins)."""
-    if clean.corrected and ((len(clean.corrected) >= 2 or _APOLOGY.match(clean.positive)) and not lexicon.mentions(clean.positive)
-            and lexicon.mentions(clean.corrected[-1]))):  # "... screwdriver, sorry, my English"
+    if (clean.corrected and (len(clean.corrected) >= 2 or _APOLOGY.match(clean.positive))
+            and not lexicon.mentions(clean.positive)
+            and lexicon.mentions(clean.corrected[-1])):  # "... screwdriver, sorry, my English"
         return clean.with_correction_kept()
     if clean.corrected and (not remove_holding(clean.positive, keep_empty=True)
                             or _HOLDING_CLAUSE.match(clean.positive)):  # "... hold on, let me take it round the body"
