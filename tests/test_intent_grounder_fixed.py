@@ -108,3 +108,16 @@ def test_after_a_correction_the_object_taken_back_is_not_answered():
             "I need the proper thing that fits right over it")
     it = grounder().ground(said, scene)
     assert it.object != "pliers" and "pliers" in it.excluded and "pliers" not in it.candidates
+
+
+def test_a_word_the_catalogue_does_not_know_is_a_name_only_when_it_fits_one_objects_names_clearly():
+    scene = ["scissors", "mug", "marker"]
+    it = grounder({"the snips": [("the snippers", 0.86)]}).ground("Chuck me the snips, I've got a label to trim", scene)
+    assert (it.object, it.ambiguous, it.decided_by) == ("scissors", False, "other_thing")
+    # fits two objects' names about as well: ask, offering no neighbour
+    both = {"the snips": [("the snippers", 0.8), ("the marker pens", 0.75)]}
+    it = grounder(both).ground("Chuck me the snips, I've got a label to trim", scene)
+    assert (it.object, it.ambiguous, it.candidates) == (None, True, ())
+    # a listed other thing asks however close it is to a name
+    it = grounder({"the teapot": [("the teacup", 0.9)]}).ground("pass me the teapot, would you", ["mug", "pan"])
+    assert (it.object, it.ambiguous) == (None, True)

@@ -187,6 +187,8 @@ def unknown_thing(content: str, known: frozenset[str], cues: frozenset[str] = fr
         return None
     words = m.group(1).split()
     head = words[-1]
+    if any(w in STOP_WORDS for w in words):  # "my gnashers a scrub": not one noun phrase
+        return None
     if (head in known or head.endswith(("ing", "est")) or head in RELATIVE_WORDS
             or (head.endswith("s") and head[:-1] in known)):
         return None

@@ -158,8 +158,11 @@ def remove_names(lexicon: Lexicon, text: str, objects: Sequence[str]) -> str:
 def handed_over(positive: str, content: str) -> bool:
     """Whether the request asks for the thing to be handed over before saying what it is
     ("pass me the teapot", "I need the tin opener"), rather than naming it first."""
-    head = " ".join(content.split()[:3])
-    i = positive.find(head) if head else -1
+    words = content.split()
+    if not words or words[0] not in DETERMINERS:  # "i want to comb my hair": a verb, not a thing
+        return False
+    head = " ".join(words[:3])
+    i = positive.find(head)
     return i > 0 and _HANDOVER.search(positive[:i]) is not None
 
 
@@ -219,6 +222,7 @@ class Description:
     only_described: bool = False  # nothing but a description ("the one with the cap")
     unverifiable: bool = False  # only size, colour or material ("the plastic one")
     other_thing: str | None = None  # a thing outside the catalogue ("a pencil")
+    unknown: bool = False  # other_thing is a word the catalogue does not know (not a listed other thing)
 
 
 @dataclass(frozen=True)
@@ -422,9 +426,11 @@ def description_stage(content: str, open_ids: Sequence[str], lexicon: Lexicon, m
         if late:  # "the bulb's blown, so give me the one with the lens and the reflector"
             described = described_objects(late, open_ids, lexicon.describing_words, sizes_if_said(lexicon, late))
     other = lexicon.other_thing(content, asked) or lexicon.shadowing_thing(content)
+    unknown = False
     if other is None and asked and not mentions.every:
         other = unknown_thing(content, lexicon.known_words, lexicon.use_stems)
-    return Description(tuple(described), only_described(content), unverifiable_description(content), other)
+        unknown = other is not None
+    return Description(tuple(described), only_described(content), unverifiable_description(content), other, unknown)
 
 
 def verb_stage(content: str, description: Description, open_ids: Sequence[str], lexicon: Lexicon, *,

@@ -124,6 +124,7 @@ class EmbeddedConfig:
     named_region_min_score: float = 0.6  # the same, for what is said besides a name
     temperature: float = 0.05  # softmax temperature turning scores into a confidence
     named_confidence: float = 0.97  # confidence when exactly one scene object is named
+    unknown_name_min_score: float = 0.7  # a word the catalogue does not know is a name of the object whose name it fits this well
     verb_bonus: float = 0.2  # added to an object whose catalogue use verb opens the request
     phrase_verbs: bool = True  # the opening verbs of use phrases may make it ask, never decide
     activity_test: bool = True  # a bare activity served by several scene objects -> ambiguous
@@ -165,6 +166,7 @@ class EmbeddedGrounder:
         self._generic: np.ndarray | None = None
         self._index = {o: np.flatnonzero(self._objects == o) for o in self.lexicon.catalogue.ids}
         self._use_index = {o: np.flatnonzero((self._objects == o) & ~self._is_name) for o in self.lexicon.catalogue.ids}
+        self._name_index = {o: np.flatnonzero((self._objects == o) & self._is_name) for o in self.lexicon.catalogue.ids}
         self._phrase_only_index = {
             o: np.array([j for j in idx if not phrases[j].situation], dtype=int) for o, idx in self._use_index.items()}
         owners: dict[str, set[str]] = {}
@@ -246,7 +248,10 @@ class EmbeddedGrounder:
         of the residual (what is said besides the names) with every phrase."""
         cfg = self.config
         v = ev.verb
-        (full, core_sims, res_sims, _), generic, vectors = self._sims([ev.content, v.core, ev.residual, v.workpiece])
+        # a word the catalogue does not know ("the snips") is compared, alone, with the objects' names
+        unknown = f"the {ev.description.other_thing}" if ev.description.unknown else ""
+        (full, core_sims, res_sims, _, unknown_sims), generic, vectors = self._sims(
+            [ev.content, v.core, ev.residual, v.workpiece, unknown])
         sims = core_sims if core_sims is not None else full
         open_ids = list(ev.open_ids)
         scores = self._scores(sims, open_ids)
@@ -269,8 +274,10 @@ class EmbeddedGrounder:
         own_best = {o: (float(sims[self._own_index[o]].max()) if sims is not None and self._own_index[o].size else None)
                     for o in open_ids}
         besides = self._scores(res_sims, ev.named) if len(ev.named) > 1 else {}
+        name_fit = ({o: float(unknown_sims[self._name_index[o]].max()) for o in open_ids if self._name_index[o].size}
+                    if unknown_sims is not None else {})
         return Scores(scores=scores, doubt=doubt, ranked=ranked, generic=generic, besides=besides,
-                      workpiece_fit=fit, own_best=own_best), res_sims
+                      workpiece_fit=fit, own_best=own_best, name_fit=name_fit), res_sims
 
     def _regions(self, obj: str, phrase_index: int, score: float, ev: RequestEvidence) -> tuple[str, str, str | None]:
         """(human, robot, use) for an object: a stated part, else the matched use, else defaults."""

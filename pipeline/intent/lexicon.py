@@ -64,7 +64,7 @@ def content_stems(text: str) -> set[str]:
 #: "the lighter *i'm* doing the candles").
 CLAUSE_OPENERS = frozenset(
     "so to for because and can could may please pass give hand bring would will i i'm i'll i've i'd we we're "
-    "we'll you she he they it it's that's there's thanks cheers ta if as when while now then with my quick "
+    "we'll you she he they it it's that's there's thanks cheers ta if as when while now then with quick "
     "quickly mate yeah ok okay cos cause".split()
 )
 
@@ -97,7 +97,7 @@ _ALREADY_HELD = re.compile(
 #: only halfway in", "the drill bit's too big"): a statement, not a request for the thing.
 _STATEMENT_AFTER = re.compile(
     r"^(?:'s\b|\s+(?:\w+\s+){0,4}?(?:is|are|was|were|keeps|won't|isn't|doesn't|needs|need|looks|came|broke|fell"
-    r"|still|have|has|got)\b)"
+    r"|still)\b)"
 )
 #: What comes before a thing that is asked for: "where's the", "can i have a" (carriers removed).
 _ASKED_FOR = re.compile(

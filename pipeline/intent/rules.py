@@ -30,7 +30,9 @@ class Scores:
     the fit of what is said besides their names; `workpiece_fit`: per object, the best
     cosine of what the verb acts on with its use phrases' workpieces (None: nothing to
     compare); `own_best`: best cosine over the phrases the object does not share (None
-    when it has none or there was nothing to compare).
+    when it has none or there was nothing to compare); `name_fit`: for a thing asked for
+    by a word the catalogue does not know, per object the best cosine of that thing alone
+    ("the snips") with the object's names.
     """
 
     scores: Mapping[str, tuple[float, int]]
@@ -40,6 +42,7 @@ class Scores:
     besides: Mapping[str, tuple[float, int]] = field(default_factory=dict)
     workpiece_fit: Mapping[str, float] | None = None
     own_best: Mapping[str, float | None] = field(default_factory=dict)
+    name_fit: Mapping[str, float] = field(default_factory=dict)
 
     @classmethod
     def fixed(cls, scores: Mapping[str, float], *, doubt: Mapping[str, float] | None = None, **kw) -> "Scores":
@@ -183,15 +186,24 @@ class NamedAbsent(_Rule):
 
 
 class OtherThing(_Rule):
-    """A thing outside the catalogue is asked for ("a pencil", "the TV remote")."""
+    """A thing outside the catalogue is asked for ("a pencil", "the TV remote"). A word
+    the catalogue does not know ("the snips") is a name the model may still know: when
+    the best match of one object is one of its names, clearly (`unknown_name_min_score`,
+    ahead by `margin`), it is that object; otherwise ask, offering no neighbour."""
 
     name = "other_thing"
 
     def decide(self, ev, sc):
         other = ev.description.other_thing
-        if other is not None:
-            return Decision(None, ambiguous=True, reason=f"not on the table: {other} (not a catalogue object)")
-        return None
+        if other is None:
+            return None
+        if ev.description.unknown and sc.name_fit:
+            fit = sorted(sc.name_fit.items(), key=lambda kv: -kv[1])
+            best, s = fit[0]
+            second = fit[1][1] if len(fit) > 1 else 0.0
+            if s >= self.cfg.unknown_name_min_score and s - second >= self.cfg.margin:
+                return Decision(best, confidence=float(s), note=f"{other}: a name of {best} (cosine {s:.2f})")
+        return Decision(None, ambiguous=True, reason=f"not on the table: {other} (not a catalogue object)")
 
 
 class NoContent(_Rule):

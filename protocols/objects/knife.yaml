@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: knife
 name: Kitchen knife
-synonyms: [knife, kitchen knife, chef's knife, bread knife, cutting knife, cook's knife, paring knife, carving knife, vegetable knife, chopping knife, santoku, cleaver, steak knife, butter knife, utility kitchen knife, chef knife, chefs knife, serrated knife, boning knife, fillet knife, filleting knife, slicing knife, tomato knife, nakiri, carver, sabatier, wusthof, global knife, table knife]
+synonyms: [knife, kitchen knife, chef's knife, bread knife, cutting knife, cook's knife, paring knife, carving knife, vegetable knife, chopping knife, santoku, cleaver, steak knife, butter knife, utility kitchen knife, chef knife, chefs knife, serrated knife, boning knife, fillet knife, filleting knife, slicing knife, tomato knife, nakiri, carver, sabatier, wusthof, global knife, table knife, victorinox]
 parts:
   - name: handle
     description: the grip behind the blade, with its rivets

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: marker
 name: Marker pen
-synonyms: [marker, marker pen, felt pen, felt-tip pen, sharpie, highlighter, pen, magic marker, permanent marker, felt tip, whiteboard marker, texta, expo marker, stabilo, posca, crayola marker, dry-erase marker, dry erase marker, whiteboard pen, felt-tipped pen, felt tip pen, vivid, sketch pen, dry wipe marker, dry wipe pen, board marker, paint marker, marking pen, highlighter pen, permanent pen, fibre tip pen, fiber tip pen, edding, felt tips, colouring pen, coloring pen, marker pens]
+synonyms: [marker, marker pen, felt pen, felt-tip pen, sharpie, highlighter, pen, magic marker, permanent marker, felt tip, whiteboard marker, texta, expo marker, stabilo, posca, crayola marker, dry-erase marker, dry erase marker, whiteboard pen, felt-tipped pen, felt tip pen, vivid, sketch pen, dry wipe marker, dry wipe pen, board marker, paint marker, marking pen, highlighter pen, permanent pen, fibre tip pen, fiber tip pen, edding, felt tips, colouring pen, coloring pen, marker pens, koki]
 parts:
   - name: barrel
     description: the body of the pen with the felt tip or nib

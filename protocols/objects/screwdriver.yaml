@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: screwdriver
 name: Screwdriver
-synonyms: [screwdriver, screw driver, flathead, phillips screwdriver, driver, flat-head screwdriver, flathead screwdriver, phillips, turnscrew, phillips head, flat head, flat head screwdriver, torx driver, precision screwdriver, manual screwdriver, hand screwdriver, pozidriv, pozi screwdriver, pozidriv screwdriver, crosshead screwdriver, cross head screwdriver, star screwdriver, flat screwdriver, slotted screwdriver, terminal screwdriver, electrician's screwdriver, jeweller's screwdriver, stubby screwdriver, torx screwdriver, wera, pozi, posi, posidrive, flat blade screwdriver, flatblade, screwie, screw turner, turn screw, cross screwdriver, plus screwdriver, minus screwdriver, crosshead, cross head]
+synonyms: [screwdriver, screw driver, flathead, phillips screwdriver, driver, flat-head screwdriver, flathead screwdriver, phillips, turnscrew, phillips head, flat head, flat head screwdriver, torx driver, precision screwdriver, manual screwdriver, hand screwdriver, pozidriv, pozi screwdriver, pozidriv screwdriver, crosshead screwdriver, cross head screwdriver, star screwdriver, flat screwdriver, slotted screwdriver, terminal screwdriver, electrician's screwdriver, jeweller's screwdriver, stubby screwdriver, torx screwdriver, wera, pozi, posi, posidrive, flat blade screwdriver, flatblade, screwie, turn screw, cross screwdriver, plus screwdriver, minus screwdriver, crosshead, cross head]
 parts:
   - name: handle
     description: the thick grip with ridges

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: toothbrush
 name: Toothbrush
-synonyms: [toothbrush, tooth brush, brush for teeth, electric toothbrush, tooth-brush, oral-b, oral b, sonicare, teeth brush, manual toothbrush, sonic toothbrush, philips sonicare, electric tooth brush, travel toothbrush, dental brush, denture brush, toothy brush, tooth cleaner, teeth cleaner]
+synonyms: [toothbrush, tooth brush, brush for teeth, electric toothbrush, tooth-brush, oral-b, oral b, sonicare, teeth brush, manual toothbrush, sonic toothbrush, philips sonicare, electric tooth brush, travel toothbrush, dental brush, denture brush, toothy brush, tooth cleaner, teeth cleaner, toothie, toothy]
 parts:
   - name: handle
     description: the long grip

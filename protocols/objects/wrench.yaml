@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: wrench
 name: Wrench
-synonyms: [wrench, spanner, open-end wrench, adjustable wrench, adjustable spanner, monkey wrench, box wrench, combination wrench, ring spanner, crescent wrench, shifter, bahco, pipe wrench, socket wrench, open end spanner, open-ended spanner, combination spanner, stillson, stillsons, plumber's wrench, crescent spanner, spanner wrench, shifting spanner, adjustable, english key, english spanner, monkey spanner, open spanner, ring wrench]
+synonyms: [wrench, spanner, open-end wrench, adjustable wrench, adjustable spanner, monkey wrench, box wrench, combination wrench, ring spanner, crescent wrench, shifter, bahco, pipe wrench, socket wrench, open end spanner, open-ended spanner, combination spanner, stillson, stillsons, plumber's wrench, crescent spanner, spanner wrench, shifting spanner, adjustable, english key, english spanner, monkey spanner, open spanner, ring wrench, stilson, stilsons]
 parts:
   - name: handle
     description: the flat shank
