@@ -202,6 +202,16 @@ def summary(records: list[dict], meta: dict) -> dict:
     return {"schema": BENCHMARK_SCHEMA, **meta, "trials": len(records), "methods_summary": by}
 
 
+def receivers_line(meta: dict) -> str:
+    """How the receivers were drawn (a paragraph of table.md), empty when the run did not say."""
+    if "receiver_draws" not in meta:
+        return ""
+    if not meta.get("require_reference_ik"):
+        return f"Receivers: {meta['receivers']} static hands (seed {meta['seed']}), every draw kept.\n\n"
+    return (f"Receivers: {meta['receivers']} static hands (seed {meta['seed']}) kept of {meta['receiver_draws']:,} "
+            f"draws; {meta['receivers_rejected']:,} rejected without a reference IK at the hand.\n\n")
+
+
 def write_outputs(out: Path, records: list[dict], meta: dict):
     """trials.json, trials.csv, table.md, table.json, figure.png, summary.json into `out`, each moved in whole."""
     import pandas as pd
@@ -220,7 +230,8 @@ def write_outputs(out: Path, records: list[dict], meta: dict):
     }
     if len(table):
         md = ("Objective benchmark (this harness; trial -> equal object means) and the companion benchmark's "
-              "published Table I (R2HandoverSim, average of its S0/S1 splits).\n\n" + table_markdown(table, published))
+              "published Table I (R2HandoverSim, average of its S0/S1 splits).\n\n" + receivers_line(meta)
+              + table_markdown(table, published))
         files["table.md"] = md.encode()
         files["table.json"] = (json.dumps({"ours": json.loads(table.to_json(orient="index")),
                                            "published": json.loads(published.to_json(orient="index")),

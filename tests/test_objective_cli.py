@@ -238,6 +238,7 @@ def test_benchmark_end_to_end_writes_every_output(tmp_path):
     # the receivers' file requires a reference IK: the draws it took and how many it rejected are recorded
     assert summary["require_reference_ik"] is True
     assert summary["receiver_draws"] == 2 + summary["receivers_rejected"] and summary["receivers_rejected"] > 0
+    assert f"kept of {summary['receiver_draws']:,} draws; {summary['receivers_rejected']:,} rejected" in md
     # the same seed gives the same trials (times aside)
     r2 = runner.invoke(app, ["benchmark", "--receivers", "2", "--seed", "1", "--out", str(tmp_path / "b2"),
                              "--object", "hammer", "--object", "bottle", "--method", "FS+reach", "--method",
