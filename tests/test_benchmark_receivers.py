@@ -112,7 +112,7 @@ def test_kept_receivers_have_a_reference_ik_and_the_same_seed_keeps_the_same_one
 
 def test_every_rejected_draw_has_no_reference_ik(lab, reference):
     """Re-draw the stream as the sampler does (blocks of n: positions, then angles) and check each draw."""
-    from pipeline.evaluation.receivers import _receiver as make
+    from pipeline.evaluation.receivers import receiver_from_draw as make
 
     n, seed = 4, 5
     a = draw_receivers(n, seed, lab=lab)

@@ -153,8 +153,9 @@ class ReceiverSample:
     require_reference_ik: bool
 
 
-def _receiver(index: int, draw: int, side: Side, pos: np.ndarray, rpy: np.ndarray, s: ReceiverSampling
-              ) -> StaticReceiver:
+def receiver_from_draw(index: int, draw: int, side: Side, pos: np.ndarray, rpy: np.ndarray, s: ReceiverSampling
+                       ) -> StaticReceiver:
+    """The receiver of one draw: the side's template axes turned by the drawn angles (extrinsic x-y-z)."""
     R = _rot_xyz(rpy)
     normal = R @ np.asarray(s.palm_normal[side])
     finger = R @ np.asarray(s.finger_direction[side])
@@ -193,7 +194,7 @@ def draw_receivers(n: int, seed: int, sampling: ReceiverSampling | None = None, 
         for k in range(n):
             i = len(out)
             side: Side = "left" if i % 2 == 0 else "right"
-            r = _receiver(i, draws, side, pos[k], rpy[k], s)
+            r = receiver_from_draw(i, draws, side, pos[k], rpy[k], s)
             draws += 1
             if not s.require_reference_ik or accept(r):
                 out.append(r)
