@@ -23,8 +23,10 @@ Two readings of the file, each what it says:
 - The static hand is open and does not close on the object, so the object is presented in
   front of the palm: `delivery_pose` sets `DeliveryOptions.presentation_offset_m`
   (`PRESENTATION_OFFSET_M`) and the chain delivers the object that far out along the palm
-  normal from where the hand predictor puts it in the hand. The study's seated receivers
-  keep the default 0.
+  normal from where the hand predictor puts it in the hand, and `palm_side`, so the
+  predictor's mirrored left hand (palm facing away from the object) is turned over about
+  its finger axis first and the object is never pushed through the back of an open hand.
+  The study's seated receivers keep the defaults (0, off): their delivery is unchanged.
 
 `delivery_pose` turns a receiver into the `DeliveryPose` the chain delivers to (the
 palm at the sampled position, no roll policy: the hand is where it is; the runner's
@@ -211,8 +213,8 @@ def sample_receivers(n: int, seed: int, sampling: ReceiverSampling | None = None
 #: How far out along the palm normal a static receiver's object is presented (metres). The reach
 #: sphere's near side lies REACH_OFFSET_M - REACH_RADIUS_M = 0.02 m in front of the palm; the
 #: thinnest held parts of the catalogue (a mug's handle, the scissors' loop) reach 0.021 m short of
-#: it where the hand predictor puts them. 0.06 m puts every object's grip, as the hand predictor
-#: places it for either hand, at least 0.02 m inside the sphere.
+#: it where the hand predictor puts them. At 0.06 m every catalogue object, placed as the hand
+#: predictor puts it for either hand (the left one on the palm side), meets the sphere by >= 0.02 m.
 PRESENTATION_OFFSET_M = 0.06
 
 
