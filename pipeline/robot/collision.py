@@ -233,6 +233,19 @@ class CollisionScene:
         self.set_hand(self.hand)
 
     # ------------------------------------------------------------------ scene updates
+    @property
+    def has_receiver(self) -> bool:
+        """Whether a receiver (hand volume or hand boxes) is in the scene."""
+        return bool(self._hand_vols)
+
+    def static_key(self) -> bytes:
+        """What the robot can collide with apart from the receiver and the held object: robot base,
+        gripper mount, table and fixed boxes (a key for answers that depend on nothing else)."""
+        parts = [self.T_world_base, self.T_flange_grasp, self.table_min, self.table_max,
+                 *(np.concatenate([b.t, b.half, b.R.ravel()]) for _, b in self._obstacle_boxes)]
+        return hashlib.sha1(b"".join(np.ascontiguousarray(x, float).tobytes() for x in parts)
+                            + self.gripper.name.encode()).digest()
+
     def set_hand(self, hand: HandVolume | None) -> None:
         self.hand = hand
         self._pair_cache = {}

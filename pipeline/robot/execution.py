@@ -515,7 +515,12 @@ class HandoverRunner:
 
     def pick_possible(self, task: HandoverTask, q_home: np.ndarray) -> bool:
         """Whether the grasp or its twin can be picked (pre-grasp, straight approach, a straight
-        lift) in the scene as it is, the delivery not looked at: the pick half of `choose_key_poses`."""
+        lift) in the scene as it is, the delivery not looked at: the pick half of `choose_key_poses`.
+        With no receiver in the scene the answers are remembered (`pipeline.robot.pick_test`)."""
+        from pipeline.robot.pick_test import pick_possible_without_receiver
+
+        if not self.scene.has_receiver:
+            return pick_possible_without_receiver(self, task)
         try:
             return any(self._choose_variant(task, q_home, flip, [], pick_only=True) for flip in (False, True))
         finally:
@@ -603,20 +608,25 @@ class HandoverRunner:
         """Where the lift may take the object (world displacements, metres), in order of preference.
 
         Straight up by `lift_height_m`; then as high, and as far again horizontally away from
-        the receiver's palm centre, and towards the robot's base: a hand held out next to the
-        slot need not block a grasp the straight lift would bring the gripper too close to it.
-        Every lift is a checked straight move like the vertical one.
+        the receiver's palm centre (along the nearest of eight compass directions, so that the
+        pick's answers can be remembered across receivers: `pipeline.robot.pick_test`), and
+        towards the robot's base: a hand held out next to the slot need not block a grasp the
+        straight lift would bring the gripper too close to it. Every lift is a checked
+        straight move like the vertical one.
         """
         h = self.h.lift_height_m
         up = np.array([0.0, 0.0, h])
         p = T_world_tool_pick[:3, 3]
         out = [up]
-        for away in (p - np.asarray(target.T_world_hand, float)[:3, 3], self.T_wb[:3, 3] - p):
+        for k, away in enumerate((p - np.asarray(target.T_world_hand, float)[:3, 3], self.T_wb[:3, 3] - p)):
             away = away.copy()
             away[2] = 0.0
             nrm = float(np.linalg.norm(away))
             if nrm < 1e-9:
                 continue
+            if k == 0:
+                a = np.round(np.arctan2(away[1], away[0]) / (np.pi / 4)) * (np.pi / 4)
+                away, nrm = np.array([np.cos(a), np.sin(a), 0.0]), 1.0
             d = up + h * away / nrm
             if all(float(d @ o) / (np.linalg.norm(d) * np.linalg.norm(o)) < 0.97 for o in out):
                 out.append(d)

@@ -62,6 +62,8 @@ class ReachChecker:
         t0 = time.perf_counter()
         T = np.asarray(T_object_grasp, float)
         try:
+            if self._pick_known(T) is False:
+                return False, REMEMBERED_PICK_REASON  # no receiver, no turn of the hand can help
             first = None
             pick_checked = False
             for k, (pose, r) in enumerate(zip(self.poses, self.offsets)):
@@ -82,6 +84,16 @@ class ReachChecker:
         finally:
             self.time_s += time.perf_counter() - t0
             self.checked += 1
+
+    def _pick_known(self, T_og: np.ndarray) -> bool | None:
+        """The remembered no-receiver pick test for this grasp (`pipeline.robot.pick_test`), or None."""
+        from pipeline.delivery.target import delivery_target
+        from pipeline.robot.execution import HandoverTask
+        from pipeline.robot.pick_test import pick_known
+
+        target = delivery_target(self.pose, self.hand, T_og, self.lab.T_world_base())
+        self.scene.set_hand(None)
+        return pick_known(self.runner, HandoverTask(T_og, self.vertices, self.faces, self.T_pick, target))
 
     def _pick_possible(self, T_og: np.ndarray) -> bool:
         """The pick half of the key-pose search with no receiver in the scene. The hand only adds
@@ -122,6 +134,9 @@ class ReachChecker:
             self.scene.set_held(None, None, None)
             self.scene.set_opening(self.lab.gripper.max_opening_m)
 
+
+#: The reason recorded for a grasp the remembered no-receiver pick test rules out.
+REMEMBERED_PICK_REASON = "pick: no straight approach and lift free of collisions even without the receiver"
 
 #: The reason recorded for a grasp whose delivery pose has no collision-free IK in either variant.
 DELIVERY_IK_REASON = "delivery: no collision-free IK at the delivery pose in either variant"
