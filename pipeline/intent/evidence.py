@@ -69,7 +69,7 @@ _HOLDING = re.compile(
 _HOLDING_CLAUSE = re.compile(
     r"\s*\b(?:(?:and|so|but)\s+)?(?:i'll|i will|i can|let me|so i can|i|i'd)\s+(?:just\s+)?(?:hold|grab|grip|take|have)\s+"
     r"(?:it|him|her|them)\s+(?:by|a?round|at|from|near|on)\s+(?:the|its|it's)\s+"
-    r"(?:(?!(?:i|i'm|i'll|my|so|because|and|but|it|it's|she|he|we|they|then|please|as|cos|cause)\b)[a-z']+\s*)+"
+    r"(?:(?!(?:i|i'm|i'll|my|so|because|and|but|it|it's|she|he|we|they|then|please|as|cos|cause|the|a|an|with)\b)[a-z']+\s*)+"
 )
 
 #: Words after which the next word is a verb ("need *to* sync it", "*i'll* pair it").

@@ -1,7 +1,7 @@
 # Object catalogue entry (handover.objects.v1). Units: metres, degrees for rpy_deg.
 id: bottle
 name: Water bottle
-synonyms: [bottle, water bottle, drink bottle, plastic bottle, flask, sports bottle, drinks bottle, bottle of water, canteen, thermos, nalgene, hydro flask, camelbak, contigo, reusable bottle, squeeze bottle, water flask, vacuum flask, thermos flask, insulated bottle, gym bottle, cycling bottle, bidon, sipper, sipper bottle, klean kanteen, hydration bottle, drinking bottle, drinks flask, school bottle, kids bottle]
+synonyms: [bottle, water bottle, drink bottle, plastic bottle, flask, sports bottle, drinks bottle, bottle of water, canteen, thermos, nalgene, hydro flask, camelbak, contigo, reusable bottle, squeeze bottle, water flask, vacuum flask, thermos flask, insulated bottle, gym bottle, cycling bottle, bidon, sipper, sipper bottle, klean kanteen, hydration bottle, drinking bottle, drinks flask]
 parts:
   - name: body
     description: the wide part holding the liquid, with its label

@@ -21,7 +21,7 @@ uses:
     situations: [the wedge needs driving under the door, this peg is stuck and won't budge]
     human_part: handle
   - verb: tap
-    phrases: [tap it in gently, tap the picture hook in, tap the tacks in, tap the lid back on the paint tin, knock the lid back down on the tin]
+    phrases: [tap it in gently, tap the picture hook in, tap the tacks in]
     situations: [the paving slab is rocking when i step on it, there's a tack sticking up in the stair runner]
     human_part: handle
   - verb: whack

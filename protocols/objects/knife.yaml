@@ -10,7 +10,7 @@ parts:
 uses:
   - verb: cut
     phrases: [cut bread, cut vegetables, cut the tomato, cut some cheese, cut the cake, cut the fruit, cut a steak, fillet the fish, make a sandwich, make a salad, cut the meat, cut up the chicken, cut a lemon, cut the sandwich in half, cut a slice of cake, halve the avocado, cut up the mango, prep the vegetables]
-    situations: [the watermelon is still in one piece, the butternut squash is whole and rock hard, the bagel needs splitting open, the chicken breasts are too thick and need butterflying, the birthday cake needs dividing up for the guests, the kids can't manage the steak in one piece, the toddler's dinner needs cutting up small, the sandwiches need their crusts off, the kids want their sandwiches cut into triangles, the fruit is too big for the little one to bite into]
+    situations: [the watermelon is still in one piece, the butternut squash is whole and rock hard, the bagel needs splitting open, the chicken breasts are too thick and need butterflying, the birthday cake needs dividing up for the guests, the kids can't manage the steak in one piece, the toddler's dinner needs cutting up small, the toddler's toast needs cutting into soldiers, the fruit is too big for the little one to bite into]
     human_part: handle
   - verb: spread
     phrases: [spread butter, spread jam, butter my toast, spread the peanut butter, put butter on the bread, spread the mayo, butter the bread]
