@@ -160,3 +160,19 @@ def test_the_hand_it_goes_into_wins_over_a_busy_one():
     assert clean_request("Put the flashlight in my right hand, I'm holding the bolt with the left.").hand == "right"
     assert clean_request("The drill into my left hand, please. My right's not been strong since the stroke.").hand == "left"
     assert clean_request("left hand, the one in my right is full").hand == "left"  # else the first said
+
+
+@pytest.mark.parametrize(
+    "said, hand",
+    [
+        # the hand that is holding something is not the one the thing goes into
+        ("I'm holding the nail with my left, give me something to whack it in with, right hand.", "right"),
+        ("Pliers, please, left hand, I'm holding the lamp flex in my right", "left"),
+        ("I'm holding the nail with my left, give me something to whack it in with", "right"),
+        ("I've got the pan in my left, spatula please", "right"),
+        ("in my right hand, I'm holding the bolt with the left", "right"),
+        ("the mug to my left hand", "left"),
+    ],
+)
+def test_a_hand_already_holding_something_is_not_the_receiving_hand(said, hand):
+    assert clean_request(said).hand == hand

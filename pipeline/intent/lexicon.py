@@ -333,7 +333,7 @@ class Lexicon:
                     rf"|(?:take|taking|hold|grab|grip) it from)\s+"
                     rf"(?:it\s+(?:by|a?round|from)\s+)?(?:the|its|it's)\s+{adjective}({names})\b"),
                 # a description's word only after "hold it by", "by", "from": "holding the nail" names a workpiece
-                re.compile(rf"\b(?:(?:hold|take|grab|grip)\s+it\s+)?(?:by|a?round|from)\s+(?:the|its)\s+{adjective}({described})\b"),
+                re.compile(rf"\b(?:(?:hold|take|grab|grip)\s+it\s+(?:by|a?round|from)|by)\s+(?:the|its)\s+{adjective}({described})\b"),
             )
             self._part_re[object_id] = patterns
         for pattern in patterns:

@@ -123,6 +123,13 @@ def remove_disfluencies(text: str) -> tuple[str, bool]:
     return collapsed.strip(" ,"), changed
 
 
+#: Said before a hand in the same clause, these make it the hand already in use ("I'm
+#: holding the nail with my left", "I've got the pan in my right").
+_HOLDING_BEFORE = re.compile(
+    r"\b(?:holding|i'm holding|i am holding|i've got|i have got|i've already got|got\s+\w+(?:\s+\w+)?\s+(?:in|with)|i hold|i'll hold|stirring|keeping)\b"
+)
+
+
 def extract_hand(text: str) -> tuple[str | None, str]:
     """The receiving hand when said ("to my left hand", "left-handed"), and the text without it.
 
@@ -132,17 +139,23 @@ def extract_hand(text: str) -> tuple[str | None, str]:
     hand = None
     into = None
     spans = []
+    occupied: list[str] = []
     for m in _HAND_RE.finditer(text):
         phrase = m.group(0)
         # a bare 'right' is usually "right now"/"all right"; accept it only with hand words
         bare = not re.search(r"hand|side|one|\bmy\b", phrase)
         if bare and m.group(1) == "right":
             continue
+        spans.append(m.span())
+        if _HOLDING_BEFORE.search(text[: m.start()].rsplit(",", 1)[-1]):
+            occupied.append(m.group(1))  # "I'm holding the lamp flex in my right": that hand is full
+            continue
         hand = hand or m.group(1)
         if into is None and re.match(r"(?:in|into|to)\s", phrase) and not re.match(r"\s*(?:is|'s|are|was)\b", text[m.end():]):
             into = m.group(1)
-        spans.append(m.span())
     hand = into or hand
+    if hand is None and occupied:
+        hand = "left" if occupied[-1] == "right" else "right"
     for a, b in reversed(spans):
         text = text[:a] + " " + text[b:]
     text = re.sub(r"\b(?:i'll take it|i'll hold it|i am|i'm)\s*(?=,|$)", " ", text)

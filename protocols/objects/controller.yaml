@@ -6,7 +6,7 @@ parts:
   - name: grips
     description: the two handles held by the palms
   - name: body
-    description: the centre with the buttons, thumbsticks, triggers and sticks, the d-pad, bumpers, joysticks, touchpad, charging port and batteries
+    description: the centre or middle with the buttons, thumbsticks, triggers and sticks, the d-pad, bumpers, joysticks, touchpad, charging port and batteries
 uses:
   - verb: play
     phrases: [play a game, play video games, game, play with my friends, pause the game, play this level, play on the console, finish this level, beat the boss, unpause the game, play online, have a go on the game, play fifa, play minecraft, play mario kart, play a racing game]

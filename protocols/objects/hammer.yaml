@@ -6,7 +6,7 @@ parts:
   - name: handle
     description: the long shaft held in the hand
   - name: head
-    description: the steel head with striking face, peen and split claw for nails
+    description: the steel or iron head with striking face, peen and split claw for nails
 uses:
   - verb: hammer
     phrases: [hammer a nail, drive a nail, hang a picture, hit the nail, put up a picture frame, whack this, hit things, hammer in a tack, tap the nail in, put a nail in the wall, hang a mirror, put up a hook, hammer the nails in]
