@@ -520,7 +520,7 @@ class HandoverRunner:
         from pipeline.robot.pick_test import pick_possible_without_receiver
 
         if not self.scene.has_receiver:
-            return pick_possible_without_receiver(self, task)
+            return pick_possible_without_receiver(self, task, q_home)
         try:
             return any(self._choose_variant(task, q_home, flip, [], pick_only=True) for flip in (False, True))
         finally:
@@ -545,6 +545,26 @@ class HandoverRunner:
         T_grasp_object = inv_T(T_og)
 
         self._reset_hold()
+        if self.scene.hand is not None:
+            # the remembered no-receiver moves, checked again with the receiver in two batches
+            from pipeline.robot.pick_test import receiver_pick
+
+            any_pre, found = receiver_pick(self, task, q_home, flip, lifts, clear)
+            if not any_pre:
+                reasons.append(f"{tag}pre-grasp: no collision-free IK")
+                return None
+            if found is None:
+                reasons.append(f"{tag}pick: no straight approach and lift free of collisions")
+                return None
+            if pick_only:
+                return True
+            self._set_held(task, T_grasp_object)
+            self._set_opening(opening)
+            if not self._any_valid_ik(T_del, 0.0, touch=True):
+                self._reset_hold()
+                reasons.append(f"{tag}delivery: no collision-free IK with a straight final approach")
+                return None
+            return self._deliver_from(task, flip, opening, found, T_del, n, clear, tag, reasons)
         pre = ik_all(self._flange(T_pre), self.limits, q_home)
         pre = [q for q, ok in zip(pre, self._valid_many(np.array(pre), clear) if pre else []) if ok]
         if not pre:
@@ -585,8 +605,15 @@ class HandoverRunner:
             return None
         if pick_only:
             return True
+        return self._deliver_from(task, flip, opening, found, T_del, n, clear, tag, reasons)
+
+    def _deliver_from(self, task: HandoverTask, flip: bool, opening: float, found: tuple, T_del: np.ndarray,
+                      n: np.ndarray, clear: float, tag: str, reasons: list[str]) -> KeyPoses | None:
+        """The delivery half of the key-pose search from a found pick `(q_pre, q_grasp, q_lift, lift)`."""
+        h = self.h
+        T_og = task.T_object_grasp @ (make_T(rot_z(np.pi)) if flip else np.eye(4))
         self._past_pick = True
-        self._set_held(task, T_grasp_object)
+        self._set_held(task, inv_T(T_og))
         self._set_opening(opening)
         dels = ik_all(self._flange(T_del), self.limits, found[2])
         dels = [q for q, ok in zip(dels, self._valid_many(np.array(dels), 0.0, True) if dels else []) if ok]

@@ -93,7 +93,7 @@ class ReachChecker:
 
         target = delivery_target(self.pose, self.hand, T_og, self.lab.T_world_base())
         self.scene.set_hand(None)
-        return pick_known(self.runner, HandoverTask(T_og, self.vertices, self.faces, self.T_pick, target))
+        return pick_known(self.runner, HandoverTask(T_og, self.vertices, self.faces, self.T_pick, target), self.home)
 
     def _pick_possible(self, T_og: np.ndarray) -> bool:
         """The pick half of the key-pose search with no receiver in the scene. The hand only adds
