@@ -150,7 +150,12 @@ def interpolate_poses(T0: np.ndarray, T1: np.ndarray, n: int) -> np.ndarray:
     from scipy.spatial.transform import Rotation, Slerp
 
     s = np.linspace(0.0, 1.0, n + 1)
-    rots = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([T0[:3, :3], T1[:3, :3]])))(s).as_matrix()
+    R0, R1 = T0[:3, :3], T1[:3, :3]
+    if np.max(np.abs(R0 - R1)) < 1e-12:  # a move without a turn
+        rots = np.broadcast_to(R0, (n + 1, 3, 3)).copy()
+        rots[-1] = R1
+    else:
+        rots = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([R0, R1])))(s).as_matrix()
     out = np.tile(np.eye(4), (n + 1, 1, 1))
     out[:, :3, :3] = rots
     out[:, :3, 3] = T0[:3, 3] + s[:, None] * (T1[:3, 3] - T0[:3, 3])
@@ -231,21 +236,35 @@ def _follow_branches(q0: np.ndarray, poses: np.ndarray, limits: JointLimits, max
     S = ik_many(poses[1:])  # (n, 8, 6), NaN where a branch does not exist
     if n == 0 or not np.all(np.any(np.all(np.isfinite(S), axis=2), axis=1)):
         return None
-    lo, hi = limits.lower[:, None] - 1e-9, limits.upper[:, None] + 1e-9
+    lo, hi = limits.lower - 1e-9, limits.upper + 1e-9
+    finite = np.all(np.isfinite(S), axis=2)
+    S0 = np.where(finite[..., None], S, 0.0)
+    two_pi = 2 * np.pi
+    # per branch and joint, the whole turns k (of -2..2) that keep it inside the limits: an interval
+    k_lo = np.maximum(np.ceil((lo - S0) / two_pi), _TURNS[0] / two_pi)
+    k_hi = np.minimum(np.floor((hi - S0) / two_pi), _TURNS[-1] / two_pi)
+    fits = np.all(k_lo <= k_hi, axis=2) & finite  # (n, m)
 
     def choose(prev: np.ndarray, verify: bool = True) -> tuple[np.ndarray, np.ndarray]:
-        """Per sample k, the rule's choice after prev[k] (n, 6), and whether there is one."""
-        cands = S[:, :, :, None] + _TURNS  # (n, m, 6, 5)
-        inside = (cands >= lo) & (cands <= hi)
-        dist = np.where(inside, np.abs(cands - prev[:, None, :, None]), np.inf)
-        W = np.take_along_axis(cands, np.argmin(dist, axis=3)[..., None], axis=3)[..., 0]  # (n, m, 6)
-        ok = inside.any(axis=3).all(axis=2) & np.all(np.isfinite(S), axis=2)
-        if verify:
-            Wf = np.where(ok[..., None], W, 0.0)
-            ok &= np.max(np.abs(fk(Wf) - poses[1:, None]), axis=(2, 3)) <= tol
-        d2 = np.where(ok, np.sum((W - prev[:, None]) ** 2, axis=2), np.inf)
+        """Per sample k, the rule's choice after prev[k] (n, 6), and whether there is one.
+
+        Each branch is wrapped to the inside turn nearest prev (the turn nearest prev,
+        clipped to the interval of inside turns: the distance is convex in the turn);
+        `verify` checks by FK the branch chosen, and where it fails, every branch."""
+        k = np.clip(np.round((prev[:, None] - S0) / two_pi), k_lo, k_hi)
+        W = S0 + two_pi * k  # (n, m, 6)
+        d2 = np.where(fits, np.sum((W - prev[:, None]) ** 2, axis=2), np.inf)
         best = np.argmin(d2, axis=1)
-        return W[np.arange(n), best], np.isfinite(d2[np.arange(n), best])
+        rows = np.arange(n)
+        out, ok = W[rows, best], np.isfinite(d2[rows, best])
+        if verify and np.any(ok):
+            good = np.max(np.abs(fk(np.where(ok[:, None], out, 0.0)) - poses[1:]), axis=(1, 2)) <= tol
+            if not np.all(good[ok]):  # a spurious branch nearest: verify them all, as the rule does
+                valid = fits & (np.max(np.abs(fk(np.where(fits[..., None], W, 0.0)) - poses[1:, None]), axis=(2, 3)) <= tol)
+                d2 = np.where(valid, d2, np.inf)
+                best = np.argmin(d2, axis=1)
+                out, ok = W[rows, best], np.isfinite(d2[rows, best])
+        return out, ok
 
     # a guess: follow the nearest branch of an unwrapped running estimate
     guess = np.empty((n + 1, 6))
