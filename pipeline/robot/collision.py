@@ -241,10 +241,13 @@ class CollisionScene:
     def static_key(self) -> bytes:
         """What the robot can collide with apart from the receiver and the held object: robot base,
         gripper mount, table and fixed boxes (a key for answers that depend on nothing else)."""
-        parts = [self.T_world_base, self.T_flange_grasp, self.table_min, self.table_max,
-                 *(np.concatenate([b.t, b.half, b.R.ravel()]) for _, b in self._obstacle_boxes)]
-        return hashlib.sha1(b"".join(np.ascontiguousarray(x, float).tobytes() for x in parts)
-                            + self.gripper.name.encode()).digest()
+        key = getattr(self, "_static_key", None)
+        if key is None:
+            parts = [self.T_world_base, self.T_flange_grasp, self.table_min, self.table_max,
+                     *(np.concatenate([b.t, b.half, b.R.ravel()]) for _, b in self._obstacle_boxes)]
+            key = self._static_key = hashlib.sha1(b"".join(np.ascontiguousarray(x, float).tobytes() for x in parts)
+                                                  + self.gripper.name.encode()).digest()
+        return key
 
     def set_hand(self, hand: HandVolume | None) -> None:
         self.hand = hand
@@ -278,6 +281,7 @@ class CollisionScene:
         self._obstacles.append((name, b.obj))
         self._obstacle_boxes.append((name, b))
         self._pair_cache = {}
+        self._static_key = None
 
     def set_opening(self, opening_m: float) -> None:
         self.opening_m = float(opening_m)

@@ -54,7 +54,12 @@ def _variant_key(runner, task, flip: bool, q_home: np.ndarray) -> tuple:
         import hashlib
 
         lab_key = runner._pick_test_lab_key = hashlib.sha1(runner.lab.model_dump_json().encode()).digest()
-    return (runner.scene.static_key(), lab_key, mesh_key(task.vertices, task.faces),
+    meshes = runner.__dict__.setdefault("_pick_test_mesh_keys", {})  # id -> (arrays kept alive, key)
+    hit = meshes.get((id(task.vertices), id(task.faces)))
+    if hit is None or hit[0] is not task.vertices or hit[1] is not task.faces:
+        hit = meshes[(id(task.vertices), id(task.faces))] = (task.vertices, task.faces,
+                                                             mesh_key(task.vertices, task.faces))
+    return (runner.scene.static_key(), lab_key, hit[2],
             np.ascontiguousarray(task.T_world_object_pick, float).tobytes(),
             np.ascontiguousarray(task.T_object_grasp, float).tobytes(), flip,
             np.ascontiguousarray(q_home, float).tobytes())
