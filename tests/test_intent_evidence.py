@@ -354,3 +354,21 @@ def test_one_of_several_things_is_not_a_description(lex):
 )
 def test_a_part_held_is_read_from_its_name_or_a_word_of_its_description(lex, text, obj, part):
     assert lex.part_mention(obj, text) == part
+
+
+@pytest.mark.parametrize(
+    "said, scene, described",
+    [
+        # three words of look and feel before "one"
+        ("the smooth round ceramic one with a loop on the side", ["mug", "bottle", "knife"], ("mug",)),
+        ("the round cast iron thing you cook on", ["pan", "knife", "mug"], ("pan",)),
+        # but not a phrase that only happens to end on "thing"
+        ("The bit in this thing's worn out and I need to put a new one in.", ["drill", "hammer"], ()),
+    ],
+)
+def test_descriptions_by_several_words_of_look(lex, said, scene, described):
+    assert analyse(said, scene, lex).described == described
+
+
+def test_a_child_calling_a_parent_before_the_request(lex):
+    assert analyse("mum can I have my sippy cup", ["mug", "bottle"], lex).description.other_thing == "sippy cup"

@@ -23,6 +23,9 @@ _DESCRIBING = re.compile(
 DESCRIBED_THING = re.compile(
     r"^(?:(?:the|a|an|that|this|whichever|which)\s+)?(?:\w+\s+){0,2}"
     r"(?:one(?!\s+of\b)|thing|tool|object|item|gadget|tube|cylinder|stick|rod|container|implement|utensil)s?\b"
+    # after a determiner, up to three words of look: "the smooth round ceramic one"
+    r"|^(?:the|a|an|that|this)\s+(?:(?!(?:in|on|of|at|this|that|the|a|an|for|with|to|my|your)\b)\w+\s+){3}"
+    r"(?:one(?!\s+of\b)|thing|object|item)s?\b"
     r"|^something\b"
 )
 #: Words of size: compared between the objects on the table, not looked up.
@@ -44,7 +47,10 @@ RELATIVE_WORDS = frozenset(
     "thin thick wide narrow flat round heavy light pointy shiny metal plastic wooden".split()
 ) | COLOUR_WORDS | frozenset(SIZE_WORDS)
 #: "the sharp one", "the battery one that spins": words of the parts before "one"/"thing".
-_DESCRIBED_BY_WORD = re.compile(r"^(?:the|a|an|that|this)\s+((?:\w+\s+){1,2})(?:one|thing)s?\b(.*)$")
+_DESCRIBED_BY_WORD = re.compile(
+    r"^(?:the|a|an|that|this)\s+((?:\w+\s+){1,2}|(?:(?!(?:in|on|of|at|this|that|the|a|an|for|with|to|my|your)\b)\w+\s+){3})"
+    r"(?:one|thing)s?\b(.*)$"
+)
 _DESCRIBING_HEAD = frozenset("thing object tool item hold grab take need want give pass hand whichever which".split())
 _DESCRIPTION_END = re.compile(
     r"\s*(?:,|\b(?:that|which|to|for|so|when|i|you|we|i'll|i'm|i'd|give|pass|hand|please)\b)\s*"

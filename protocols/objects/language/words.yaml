@@ -69,7 +69,7 @@ carriers:
   - "i(?:'ll| will) (?:have|take)(?= (?:the|that|this|my|your)\\b)"
   - '(?:yeet|throw|lob|sling) (?:me|us)'
 # Words before a carrier that say nothing ("so", "okay", "robot"), one or several ("okay so").
-carrier_openers: [so, and, ok, okay, well, hey, robot, yo, oi, right]
+carrier_openers: [so, and, ok, okay, well, hey, robot, yo, oi, right, mum, mom, mam, mummy, mommy, dad, daddy]
 
 # Part names in "i'll hold it by the handle", "by its neck": how it will be held, not
 # what is wanted. (Which part of which object is read from the catalogue's parts.)
