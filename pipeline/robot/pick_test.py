@@ -21,20 +21,29 @@ import numpy as np
 from pipeline.delivery.frames import inv_T, make_T, rot_z
 
 
+_UNKNOWN = object()  # not followed yet
+
+
 @dataclass
 class _Variant:
     """One variant (the grasp or its twin) of one grasp at one resting pose, no receiver.
 
     `pre`: the pre-grasp IK branches free of collisions, in the search's order (nearest the
-    start first); `approach[i]`: the configurations checked along the free straight
-    approach from `pre[i]` (the last at the grasp), None where it is not free; `lifts[d][i]`:
-    those along the free straight lift by d from the end of approach i, None where not free.
+    start first); `pick_ik`: whether the grasp pose has a collision-free IK branch;
+    `approach[i]`: the configurations checked along the free straight approach from
+    `pre[i]` (the last at the grasp), None where it is not free; `lifts[d][i]`: those along
+    the free straight lift by d from the end of approach i, None where not free;
+    `lift_ik[d]`: whether the lifted pose has a collision-free IK branch. Each move is
+    followed when first asked for (`_UNKNOWN` until then), as the search would.
     """
 
     opening_m: float
+    T_og: np.ndarray
     pre: list[np.ndarray]
-    approach: list[np.ndarray | None]
-    lifts: dict[bytes, list[np.ndarray | None]] = field(default_factory=dict)
+    pick_ik: bool
+    approach: list = field(default_factory=list)
+    lifts: dict[bytes, list] = field(default_factory=dict)
+    lift_ik: dict[bytes, bool] = field(default_factory=dict)
 
 
 _MEMO: OrderedDict[tuple, _Variant] = OrderedDict()
@@ -71,25 +80,28 @@ def _free_path(runner, q0: np.ndarray, T_world_tool: np.ndarray, clear: float) -
     return None if Q is None else _checked(Q)
 
 
-def _without_receiver(runner):
+class _WithoutReceiver:
     """The scene with the receiver taken out for a moment (put back on exit)."""
-    from contextlib import contextmanager
 
-    @contextmanager
-    def cm():
-        hand = runner.scene.hand
-        runner.scene.set_hand(None)
-        try:
-            yield
-        finally:
-            runner.scene.set_hand(hand)
-    return cm()
+    def __init__(self, runner):
+        self.scene, self.hand = runner.scene, runner.scene.hand
+
+    def __enter__(self):
+        self.scene.set_hand(None)
+
+    def __exit__(self, *exc):
+        self.scene.set_hand(self.hand)
+
+
+def _clear(runner) -> float:
+    from pipeline.robot.execution import PLANNING_MARGIN_M
+
+    return runner.h.min_hand_clearance_m + PLANNING_MARGIN_M
 
 
 def _variant(runner, task, flip: bool, q_home: np.ndarray, compute: bool = True) -> _Variant | None:
-    """The approach half of one variant (remembered); None when not known and `compute` is False.
-    Computed with no receiver in the scene."""
-    from pipeline.robot.execution import PLANNING_MARGIN_M, grasp_width
+    """One variant's pre-grasp branches (remembered); None when not known and `compute` is False."""
+    from pipeline.robot.execution import grasp_width
     from pipeline.robot.kinematics import ik_all
 
     key = _variant_key(runner, task, flip, q_home)
@@ -99,53 +111,63 @@ def _variant(runner, task, flip: bool, q_home: np.ndarray, compute: bool = True)
         return hit
     if not compute:
         return None
-    h = runner.h
-    clear = h.min_hand_clearance_m + PLANNING_MARGIN_M
+    clear = _clear(runner)
     T_og = task.T_object_grasp @ (make_T(rot_z(np.pi)) if flip else np.eye(4))
     opening = grasp_width(task.vertices, task.faces, T_og, runner.lab.gripper.max_opening_m)
     pre: list[np.ndarray] = []
-    approach: list[np.ndarray | None] = []
+    pick_ik = False
     if opening <= runner.lab.gripper.max_opening_m:
         T_pick = task.T_world_object_pick @ T_og
-        T_pre = T_pick @ make_T(None, (0, 0, -h.pregrasp_distance_m))
-        with _without_receiver(runner):
+        T_pre = T_pick @ make_T(None, (0, 0, -runner.h.pregrasp_distance_m))
+        with _WithoutReceiver(runner):
             runner._reset_hold()
             cands = ik_all(runner._flange(T_pre), runner.limits, q_home)
             pre = [q for q, ok in zip(cands, runner._valid_many(np.array(cands), clear) if cands else []) if ok]
-            pick_ok = bool(pre) and runner._any_valid_ik(T_pick, clear)
-            approach = [_free_path(runner, q, T_pick, clear) if pick_ok else None for q in pre]
-    hit = _MEMO[key] = _Variant(float(opening), pre, approach)
+            pick_ik = bool(pre) and runner._any_valid_ik(T_pick, clear)
+    hit = _MEMO[key] = _Variant(float(opening), T_og, pre, pick_ik, [_UNKNOWN] * len(pre))
     if len(_MEMO) > _MEMO_SIZE:
         _MEMO.popitem(last=False)
     return hit
 
 
-def _lift_paths(runner, task, flip: bool, v: _Variant, d: np.ndarray, compute: bool = True
-                ) -> list[np.ndarray | None] | None:
-    """Per approach of the variant, the checked configurations of its free straight lift by d (no
-    receiver; remembered), None where not free; None altogether when not known and not `compute`."""
-    from pipeline.robot.execution import PLANNING_MARGIN_M
-
-    k = np.round(np.asarray(d, float), 9).tobytes()
-    if k in v.lifts:
-        return v.lifts[k]
-    if not compute:
-        return None
-    out: list[np.ndarray | None] = [None] * len(v.pre)
-    if any(a is not None for a in v.approach):
-        clear = runner.h.min_hand_clearance_m + PLANNING_MARGIN_M
-        T_og = task.T_object_grasp @ (make_T(rot_z(np.pi)) if flip else np.eye(4))
-        T_lift = make_T(None, d) @ (task.T_world_object_pick @ T_og)  # as the search writes it, to the last bit
-        with _without_receiver(runner):
-            runner._set_held(task, inv_T(T_og))
-            runner._set_opening(v.opening_m)
-            try:
-                if runner._any_valid_ik(T_lift, clear):
-                    out = [None if a is None else _free_path(runner, a[-1], T_lift, clear) for a in v.approach]
-            finally:
+def _approach(runner, task, v: _Variant, i: int, compute: bool = True):
+    """The free straight approach from pre-grasp branch i (checked configurations) or None;
+    `_UNKNOWN` when not followed yet and not `compute`."""
+    a = v.approach[i]
+    if a is _UNKNOWN and compute:
+        if not v.pick_ik:
+            a = None
+        else:
+            with _WithoutReceiver(runner):
                 runner._reset_hold()
-    v.lifts[k] = out
-    return out
+                a = _free_path(runner, v.pre[i], task.T_world_object_pick @ v.T_og, _clear(runner))
+        v.approach[i] = a
+    return a
+
+
+def _lift(runner, task, v: _Variant, i: int, d: np.ndarray, compute: bool = True):
+    """The free straight lift by d from the end of approach i (checked configurations) or None;
+    `_UNKNOWN` when not followed yet and not `compute`."""
+    k = np.round(np.asarray(d, float), 9).tobytes()
+    per = v.lifts.setdefault(k, [_UNKNOWN] * len(v.pre))
+    if per[i] is not _UNKNOWN or not compute:
+        return per[i]
+    a = _approach(runner, task, v, i)
+    if a is None:
+        per[i] = None
+        return None
+    T_lift = make_T(None, d) @ (task.T_world_object_pick @ v.T_og)  # as the search writes it, to the last bit
+    clear = _clear(runner)
+    with _WithoutReceiver(runner):
+        runner._set_held(task, inv_T(v.T_og))
+        runner._set_opening(v.opening_m)
+        try:
+            if k not in v.lift_ik:
+                v.lift_ik[k] = runner._any_valid_ik(T_lift, clear)
+            per[i] = _free_path(runner, a[-1], T_lift, clear) if v.lift_ik[k] else None
+        finally:
+            runner._reset_hold()
+    return per[i]
 
 
 def _answer(runner, task, q_home: np.ndarray, compute: bool) -> bool | None:
@@ -158,12 +180,13 @@ def _answer(runner, task, q_home: np.ndarray, compute: bool) -> bool | None:
         if v is None:
             unknown = True
             continue
-        for d in lifts:
-            paths = _lift_paths(runner, task, flip, v, d, compute)
-            if paths is None:
-                unknown = True
-            elif any(p is not None for p in paths):
-                return True
+        for i in range(len(v.pre)):
+            for d in lifts:
+                path = _lift(runner, task, v, i, d, compute)
+                if path is _UNKNOWN:
+                    unknown = True
+                elif path is not None:
+                    return True
     return None if unknown else False
 
 
@@ -180,15 +203,15 @@ def pick_known(runner, task, q_home: np.ndarray) -> bool | None:
 
 
 def receiver_pick(runner, task, q_home: np.ndarray, flip: bool, lifts, clear: float):
-    """The pick the key-pose search finds with the receiver in the scene, from the remembered paths.
+    """The pick the key-pose search finds with the receiver in the scene, from the remembered moves.
 
     `lifts`: the search's (index, displacement, T_world_tool) in its order. The search takes
     the first pre-grasp branch (in order) valid with the receiver whose straight approach is
     free, then the first lift from it that is free: a straight move is free with the
     receiver when it is free without it and every configuration the search checks along it
-    is valid with it, so the remembered paths are checked again in two batches (nothing
-    held; then held) instead of move by move. Returns the search's
-    `(whether a pre-grasp branch is valid with the receiver, the search's
+    is valid with it. So branch by branch, the remembered approach is checked again with
+    the receiver in one batch (with its pre-grasp), then the remembered lifts in one.
+    Returns `(whether a pre-grasp branch is valid with the receiver, the search's
     (q_pre, q_grasp, q_lift, lift displacement or None) or None)`.
     """
     if runner.scene.hand is None:
@@ -197,41 +220,31 @@ def receiver_pick(runner, task, q_home: np.ndarray, flip: bool, lifts, clear: fl
     if not v.pre:
         return False, None
     runner._reset_hold()
-    rows = [np.asarray(v.pre)] + [a for a in v.approach if a is not None]
-    ok = runner._valid_many(np.vstack(rows), clear)
-    n = len(v.pre)
-    pre_ok = ok[:n]
-    start, appr_ok = n, np.zeros(n, bool)
-    for i, a in enumerate(v.approach):
-        if a is not None:
-            appr_ok[i] = bool(np.all(ok[start:start + len(a)]))
-            start += len(a)
-    usable = pre_ok & appr_ok
-    if not np.any(usable):
-        return bool(np.any(pre_ok)), None
-    paths = [_lift_paths(runner, task, flip, v, d) for _, d, _ in lifts]
-    T_og = task.T_object_grasp @ (make_T(rot_z(np.pi)) if flip else np.eye(4))
-    batch, where = [], []
-    for j, per in enumerate(paths):
-        for i in np.flatnonzero(usable):
-            if per[i] is not None:
-                batch.append(per[i])
-                where.append((i, j, len(per[i])))
-    if not batch:
-        return True, None
-    runner._set_held(task, inv_T(T_og))
-    runner._set_opening(v.opening_m)
-    try:
-        ok = runner._valid_many(np.vstack(batch), clear)
-    finally:
+    pre_ok = runner._valid_many(np.asarray(v.pre), clear)
+    if not np.any(pre_ok):
+        return False, None
+    for i in np.flatnonzero(pre_ok):
+        a = _approach(runner, task, v, i)
+        if a is None:
+            continue
         runner._reset_hold()
-    lift_ok = np.zeros((n, len(lifts)), bool)
-    start = 0
-    for i, j, m in where:
-        lift_ok[i, j] = bool(np.all(ok[start:start + m]))
-        start += m
-    for i in np.flatnonzero(usable):
-        for j in np.flatnonzero(lift_ok[i]):
-            k, d, _ = lifts[j]
-            return True, (v.pre[i], v.approach[i][-1], paths[j][i][-1], None if k == 0 else tuple(float(x) for x in d))
+        if not np.all(runner._valid_many(a, clear)):
+            continue
+        paths = [_lift(runner, task, v, i, d) for _, d, _ in lifts]
+        todo = [j for j, p in enumerate(paths) if p is not None]
+        if not todo:
+            continue
+        runner._set_held(task, inv_T(v.T_og))
+        runner._set_opening(v.opening_m)
+        try:
+            ok = runner._valid_many(np.vstack([paths[j] for j in todo]), clear)
+        finally:
+            runner._reset_hold()
+        start = 0
+        for j in todo:
+            m = len(paths[j])
+            if np.all(ok[start:start + m]):
+                k, d, _ = lifts[j]
+                return True, (v.pre[i], a[-1], paths[j][-1], None if k == 0 else tuple(float(x) for x in d))
+            start += m
     return True, None
