@@ -165,3 +165,56 @@ def test_the_batched_pick_with_a_receiver_finds_what_the_move_by_move_search_fin
                 elif reference[0]:
                     blocked += 1
     assert found_any and blocked  # both outcomes met
+
+
+def test_the_hand_core_lies_inside_the_hand_at_every_turn_about_its_axis():
+    from pipeline.delivery.frames import axis_angle
+    from pipeline.robot.collision import CollisionScene
+
+    T_wh = np.eye(4)
+    T_wh[:3, :3] = axis_angle(np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8]), 0.7)
+    T_wh[:3, 3] = (-0.6, -0.3, 0.95)
+    hand = HandVolume.from_hand(T_wh)
+    scene = CollisionScene(np.eye(4), np.eye(4), np.array([-1.0, -1.0, 0.0]), np.array([1.0, 1.0, 0.7]))
+    scene.set_hand_core(hand)
+    core = scene._hand_vols[0]
+    # points on the core capsule's surface, in the hand frame, must be inside the box at every turn
+    rng = np.random.default_rng(0)
+    t = rng.uniform(0, 1, 400)[:, None]
+    dirs = rng.normal(size=(400, 3))
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    pts = core.a + t * (core.b - core.a) + core.radius * dirs * 0.999
+    lo, hi = np.asarray(hand.box_min), np.asarray(hand.box_max)
+    for turn in np.radians([0, 30, 90, 150, 180, -60]):
+        T = T_wh.copy()
+        T[:3, :3] = axis_angle(T_wh[:3, 0], turn) @ T_wh[:3, :3]
+        local = (pts - T[:3, 3]) @ T[:3, :3]
+        assert np.all((local >= lo - 1e-12) & (local <= hi + 1e-12)), np.degrees(turn)
+    assert core.radius == pytest.approx(min(-lo[1], hi[1], -lo[2], hi[2]))
+    assert scene._hand_vols[1].radius == hand.forearm_radius_m  # the forearm as it is
+
+
+@pytest.mark.parametrize("which", ["mug_centre", "hammer_left"])
+def test_the_core_shortcut_changes_no_answer(lab, which, request, monkeypatch):
+    """No turn is tried for a grasp the receiver's turn-invariant part blocks, and the walk
+    answers (reachable, and at which turn) as it does trying every turn."""
+    spec, V, F, T_pick, grasps = (_object_on(lab, "hammer", "left") if which == "hammer_left"
+                                  else request.getfixturevalue(which))
+    _, pose, hand = _task(lab, V, F, T_pick, grasps[0])
+    taken = []
+    real = ReachChecker._pick_possible_by_core
+
+    def core(self, T, p):
+        ok = real(self, T, p)
+        taken.append(not ok)
+        return ok
+
+    monkeypatch.setattr(ReachChecker, "_pick_possible_by_core", core)
+    fast = ReachChecker(lab, make_scene(lab), V, F, T_pick, pose, hand)
+    answers = [fast(T, i) for i, T in enumerate(grasps)]
+    monkeypatch.setattr(ReachChecker, "_pick_possible_by_core", lambda self, T, p: True)
+    full = ReachChecker(lab, make_scene(lab), V, F, T_pick, pose, hand)
+    assert [full(T, i)[0] for i, T in enumerate(grasps)] == [ok for ok, _ in answers]
+    assert fast.roll_of == full.roll_of
+    if which == "hammer_left":
+        assert any(taken)  # the shortcut was taken

@@ -266,6 +266,31 @@ class CollisionScene:
         self._hand_vols = [box, arm]
         self._hand_objs = [box.obj, arm.obj]
 
+    def receiver_state(self) -> tuple:
+        """The receiver as the scene holds it now (for `restore_receiver`)."""
+        return self.hand, list(self._hand_vols), list(self._hand_objs)
+
+    def restore_receiver(self, state: tuple) -> None:
+        self.hand, vols, objs = state
+        self._hand_vols, self._hand_objs = list(vols), list(objs)
+        self._pair_cache = {}
+
+    def set_hand_core(self, hand: HandVolume) -> None:
+        """The part of the receiver no turn of the hand about its axis (the hand frame's X through
+        the palm centre) moves: the forearm capsule and the widest capsule along the axis inside
+        the hand box. A robot pose that collides with it (or comes closer than a clearance)
+        does so at every turn of the hand."""
+        self.set_hand(hand)
+        bmin, bmax = np.asarray(hand.box_min, float), np.asarray(hand.box_max, float)
+        r = float(min(-bmin[1], bmax[1], -bmin[2], bmax[2]))
+        if r <= 0 or bmax[0] - bmin[0] <= 2 * r:  # the axis leaves the box: the forearm alone
+            self._hand_vols, self._hand_objs = self._hand_vols[1:], self._hand_objs[1:]
+            return
+        T, x = hand.T_world_hand, hand.T_world_hand[:3, 0]
+        core = _StaticCapsule(T[:3, 3] + x * (bmin[0] + r), T[:3, 3] + x * (bmax[0] - r), r)
+        self._hand_vols[0], self._hand_objs[0] = core, core.obj
+        self._pair_cache = {}
+
     def set_hand_boxes(self, boxes) -> None:
         """The receiver as a list of world boxes `(T_world_box 4x4, full extents (3,))` instead of a
         HandVolume (recorded trials that describe the hand by its palm and finger boxes)."""

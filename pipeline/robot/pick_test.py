@@ -84,13 +84,13 @@ class _WithoutReceiver:
     """The scene with the receiver taken out for a moment (put back on exit)."""
 
     def __init__(self, runner):
-        self.scene, self.hand = runner.scene, runner.scene.hand
+        self.scene, self.state = runner.scene, runner.scene.receiver_state()
 
     def __enter__(self):
         self.scene.set_hand(None)
 
     def __exit__(self, *exc):
-        self.scene.set_hand(self.hand)
+        self.scene.restore_receiver(self.state)
 
 
 def _clear(runner) -> float:

@@ -78,6 +78,8 @@ class ReachChecker:
                     pick_checked = True
                     if not self._pick_possible(T):
                         return False, first  # no turn of the hand helps a grasp the arm cannot even pick
+                    if not self._pick_possible_by_core(T, pose):
+                        return False, first  # blocked by what no turn of the hand moves
             if len(self.offsets) > 1:
                 first += f" (also at {len(self.offsets) - 1} other turns about the hand axis)"
             return False, first
@@ -104,6 +106,22 @@ class ReachChecker:
 
         target = delivery_target(self.pose, self.hand, T_og, self.lab.T_world_base())
         self.scene.set_hand(None)
+        try:
+            return self.runner.pick_possible(HandoverTask(T_og, self.vertices, self.faces, self.T_pick, target),
+                                             self.home)
+        finally:
+            self.scene.set_held(None, None, None)
+            self.scene.set_opening(self.lab.gripper.max_opening_m)
+
+    def _pick_possible_by_core(self, T_og: np.ndarray, pose) -> bool:
+        """The pick half with only the receiver's turn-invariant part in the scene (forearm and the
+        hand's core about its axis, `CollisionScene.set_hand_core`): False here is False at
+        every turn of the hand, as every turned hand holds that part."""
+        from pipeline.delivery.target import delivery_target
+        from pipeline.robot.execution import HandoverTask
+
+        target = delivery_target(pose, self.hand, T_og, self.lab.T_world_base())
+        self.scene.set_hand_core(HandVolume.from_hand(target.T_world_hand))
         try:
             return self.runner.pick_possible(HandoverTask(T_og, self.vertices, self.faces, self.T_pick, target),
                                              self.home)
