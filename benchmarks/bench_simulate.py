@@ -5,7 +5,7 @@ export, analysis) into a fresh folder, without and with `--record`, and reports 
 wall time of each, the time per trial, and whether the study reproduced the paper's
 decisions. Writes benchmarks/results/simulate.json.
 
-    python benchmarks/bench_simulate.py [--participants 30] [--seed 1] [--skip-record]
+    python benchmarks/bench_simulate.py [--participants 30] [--seed 1] [--skip-record | --record-only]
 """
 from __future__ import annotations
 
@@ -59,10 +59,17 @@ def main() -> None:
     ap.add_argument("--participants", type=int, default=30)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--skip-record", action="store_true")
+    ap.add_argument("--record-only", action="store_true",
+                    help="run only the --record study and keep the other run of the existing results file")
     a = ap.parse_args()
-    runs = [run(a.participants, a.seed, False)]
-    if not a.skip_record:
-        runs.append(run(a.participants, a.seed, True))
+    path = ROOT / "benchmarks" / "results" / "simulate.json"
+    if a.record_only:
+        old = json.loads(path.read_text()) if path.exists() else {"runs": []}
+        runs = [r for r in old.get("runs", []) if not r["record"]] + [run(a.participants, a.seed, True)]
+    else:
+        runs = [run(a.participants, a.seed, False)]
+        if not a.skip_record:
+            runs.append(run(a.participants, a.seed, True))
     out = {"participants": a.participants, "seed": a.seed, "cpus": os.cpu_count(), "platform": platform.platform(),
            "runs": runs}
     for r in runs:
@@ -70,7 +77,6 @@ def main() -> None:
         print(f"{'with' if r['record'] else 'without'} --record: {r['wall_s']:.1f} s "
               f"({r['trial_rows']} trial rows, {r['s_per_trial']:.2f} s per trial, {r['study_bytes'] / 1e6:.1f} MB); "
               f"{sum(d['same_decision_as_paper'] for d in same)} of {len(same)} Table I decisions as published")
-    path = ROOT / "benchmarks" / "results" / "simulate.json"
     path.write_text(json.dumps(out, indent=2) + "\n")
     print(f"wrote {path}")
 
