@@ -202,17 +202,18 @@ def test_the_core_shortcut_changes_no_answer(lab, which, request, monkeypatch):
                                   else request.getfixturevalue(which))
     _, pose, hand = _task(lab, V, F, T_pick, grasps[0])
     taken = []
-    real = ReachChecker._pick_possible_by_core
+    real = ReachChecker._pick_possible
 
-    def core(self, T, p):
+    def core(self, T, p=None):
         ok = real(self, T, p)
-        taken.append(not ok)
+        if p is not None:
+            taken.append(not ok)
         return ok
 
-    monkeypatch.setattr(ReachChecker, "_pick_possible_by_core", core)
+    monkeypatch.setattr(ReachChecker, "_pick_possible", core)
     fast = ReachChecker(lab, make_scene(lab), V, F, T_pick, pose, hand)
     answers = [fast(T, i) for i, T in enumerate(grasps)]
-    monkeypatch.setattr(ReachChecker, "_pick_possible_by_core", lambda self, T, p: True)
+    monkeypatch.setattr(ReachChecker, "_pick_possible", lambda self, T, p=None: True if p is not None else real(self, T))
     full = ReachChecker(lab, make_scene(lab), V, F, T_pick, pose, hand)
     assert [full(T, i)[0] for i, T in enumerate(grasps)] == [ok for ok, _ in answers]
     assert fast.roll_of == full.roll_of

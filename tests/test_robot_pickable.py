@@ -126,10 +126,10 @@ def test_turns_are_skipped_only_for_grasps_no_turn_can_make_reachable(lab, tooth
     taken = {"pick": 0, "delivery": 0}
     real_pick, real_delivery = ReachChecker._pick_possible, HandoverRunner.delivery_ik_possible
 
-    def pick_possible(self, T):
+    def pick_possible(self, T, pose=None):
         if self is not fast:
             return True  # the full search: every turn tried
-        ok = real_pick(self, T)
+        ok = real_pick(self, T, pose)
         taken["pick"] += not ok
         return ok
 

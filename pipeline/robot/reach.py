@@ -78,7 +78,7 @@ class ReachChecker:
                     pick_checked = True
                     if not self._pick_possible(T):
                         return False, first  # no turn of the hand helps a grasp the arm cannot even pick
-                    if not self._pick_possible_by_core(T, pose):
+                    if not self._pick_possible(T, pose):
                         return False, first  # blocked by what no turn of the hand moves
             if len(self.offsets) > 1:
                 first += f" (also at {len(self.offsets) - 1} other turns about the hand axis)"
@@ -97,31 +97,20 @@ class ReachChecker:
         self.scene.set_hand(None)
         return pick_known(self.runner, HandoverTask(T_og, self.vertices, self.faces, self.T_pick, target), self.home)
 
-    def _pick_possible(self, T_og: np.ndarray) -> bool:
-        """The pick half of the key-pose search with no receiver in the scene. The hand only adds
-        obstacles and a turn about its axis moves neither the palm centre (where the lift
-        turns away from) nor the object at the pick, so False here is False at every turn."""
+    def _pick_possible(self, T_og: np.ndarray, pose=None) -> bool:
+        """The pick half of the key-pose search with no receiver in the scene (`pose` None), or with
+        only the receiver's turn-invariant part at `pose` (forearm and the hand's core about its
+        axis, `CollisionScene.set_hand_core`). False is False at every turn: the hand only adds
+        obstacles, every turned hand holds that part, and a turn moves neither the palm centre
+        (where the lift turns away from) nor the object at the pick."""
         from pipeline.delivery.target import delivery_target
         from pipeline.robot.execution import HandoverTask
 
-        target = delivery_target(self.pose, self.hand, T_og, self.lab.T_world_base())
-        self.scene.set_hand(None)
-        try:
-            return self.runner.pick_possible(HandoverTask(T_og, self.vertices, self.faces, self.T_pick, target),
-                                             self.home)
-        finally:
-            self.scene.set_held(None, None, None)
-            self.scene.set_opening(self.lab.gripper.max_opening_m)
-
-    def _pick_possible_by_core(self, T_og: np.ndarray, pose) -> bool:
-        """The pick half with only the receiver's turn-invariant part in the scene (forearm and the
-        hand's core about its axis, `CollisionScene.set_hand_core`): False here is False at
-        every turn of the hand, as every turned hand holds that part."""
-        from pipeline.delivery.target import delivery_target
-        from pipeline.robot.execution import HandoverTask
-
-        target = delivery_target(pose, self.hand, T_og, self.lab.T_world_base())
-        self.scene.set_hand_core(HandVolume.from_hand(target.T_world_hand))
+        target = delivery_target(pose or self.pose, self.hand, T_og, self.lab.T_world_base())
+        if pose is None:
+            self.scene.set_hand(None)
+        else:
+            self.scene.set_hand_core(HandVolume.from_hand(target.T_world_hand))
         try:
             return self.runner.pick_possible(HandoverTask(T_og, self.vertices, self.faces, self.T_pick, target),
                                              self.home)
