@@ -210,7 +210,7 @@ def receiver_pick(runner, task, q_home: np.ndarray, flip: bool, lifts, clear: fl
     free, then the first lift from it that is free: a straight move is free with the
     receiver when it is free without it and every configuration the search checks along it
     is valid with it. So branch by branch, the remembered approach is checked again with
-    the receiver in one batch, then the remembered lifts one by one, in order.
+    the receiver in one batch (with its pre-grasp), then the remembered lifts in one.
     Returns `(whether a pre-grasp branch is valid with the receiver, the search's
     (q_pre, q_grasp, q_lift, lift displacement or None) or None)`.
     """
@@ -230,16 +230,21 @@ def receiver_pick(runner, task, q_home: np.ndarray, flip: bool, lifts, clear: fl
         runner._reset_hold()
         if not np.all(runner._valid_many(a, clear)):
             continue
-        for k, d, _ in lifts:  # in the search's order: a later lift is followed only when the earlier are blocked
-            path = _lift(runner, task, v, i, d)
-            if path is None:
-                continue
-            runner._set_held(task, inv_T(v.T_og))
-            runner._set_opening(v.opening_m)
-            try:
-                free = bool(np.all(runner._valid_many(path, clear)))
-            finally:
-                runner._reset_hold()
-            if free:
-                return True, (v.pre[i], a[-1], path[-1], None if k == 0 else tuple(float(x) for x in d))
+        paths = [_lift(runner, task, v, i, d) for _, d, _ in lifts]
+        todo = [j for j, p in enumerate(paths) if p is not None]
+        if not todo:
+            continue
+        runner._set_held(task, inv_T(v.T_og))
+        runner._set_opening(v.opening_m)
+        try:
+            ok = runner._valid_many(np.vstack([paths[j] for j in todo]), clear)
+        finally:
+            runner._reset_hold()
+        start = 0
+        for j in todo:
+            m = len(paths[j])
+            if np.all(ok[start:start + m]):
+                k, d, _ = lifts[j]
+                return True, (v.pre[i], a[-1], paths[j][-1], None if k == 0 else tuple(float(x) for x in d))
+            start += m
     return True, None
