@@ -60,7 +60,8 @@ def _lift(keys, lift_height_m: float) -> tuple[float, float, float]:
 
 def executed_segments(res, lab) -> list[PathSegment]:
     """The commanded joint path of a trial's execution, stage by stage, up to the stage that failed."""
-    from pipeline.delivery.frames import inv_T, make_T, rot_z
+    from pipeline.delivery.frames import inv_T, make_T
+    from pipeline.robot.execution import grasp_variant
     from pipeline.robot.kinematics import JointLimits, LinearPathError, linear_ik_path
 
     e, choice, target = res.execution, res.grasp, res.target
@@ -72,7 +73,7 @@ def executed_segments(res, lab) -> list[PathSegment]:
     T_wb = lab.T_world_base()
     T_bw = inv_T(T_wb)
     T_fg = lab.gripper.T_flange_grasp()
-    T_og = np.asarray(choice.T_object_grasp, float) @ (make_T(rot_z(np.pi)) if keys.flipped_grasp else np.eye(4))
+    T_og = grasp_variant(np.asarray(choice.T_object_grasp, float), keys.flipped_grasp)
     T_pick = np.asarray(choice.T_world_object_pick, float)
     T_del_w = np.asarray(target.T_world_object, float) @ T_og
     targets = {

@@ -11,6 +11,7 @@ so a caller's log holds what happened even when a trial is cut short.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import time
 from collections import OrderedDict
@@ -302,6 +303,11 @@ def joint_detours(q_start, q_goal, home=None, ends=(), starts=()) -> list[np.nda
     return out
 
 
+def grasp_variant(T_object_grasp: np.ndarray, flip: bool) -> np.ndarray:
+    """The grasp (`flip` False) or its parallel-jaw twin, turned 180 deg about the approach axis."""
+    return T_object_grasp @ (make_T(rot_z(np.pi)) if flip else np.eye(4))
+
+
 class HandoverFailure(RuntimeError):
     """A stage that cannot be done; `past_pick` (key-pose search only): some variant's pick was found,
     so the failure lies in the delivery."""
@@ -404,6 +410,12 @@ class HandoverRunner:
         self._ik_s = 0.0
         self.paths: dict[str, list[tuple[float, ...]]] = {}
 
+    @functools.cached_property
+    def lab_key(self) -> bytes:
+        """A digest of the lab's settings (clearances, distances, limits): what remembered answers
+        that depend on the lab are keyed by."""
+        return hashlib.sha1(self.lab.model_dump_json().encode()).digest()
+
     # ------------------------------------------------------------------ helpers
     def _scenes(self):
         return [s for s in (self.scene, self.envelope_scene) if s is not None]
@@ -466,21 +478,24 @@ class HandoverRunner:
         return None
 
     # ------------------------------------------------------------------ IK of the key poses
-    def choose_key_poses(self, task: HandoverTask, q_home: np.ndarray, flips: tuple[bool, ...] = (False, True)
-                         ) -> KeyPoses:
-        """Key poses for the grasp or its twin (`flips`: the variants to try, in order)."""
+    def choose_key_poses(self, task: HandoverTask, q_home: np.ndarray, flips: tuple[bool, ...] = (False, True),
+                         delivery_ik_known: bool = False) -> KeyPoses:
+        """Key poses for the grasp or its twin (`flips`: the variants to try, in order;
+        `delivery_ik_known`: their delivery poses are known to have a collision-free IK branch,
+        `delivery_ik_possible`, and are not checked again)."""
         t0 = time.perf_counter()
         try:
-            return self._choose(task, q_home, flips)
+            return self._choose(task, q_home, flips, delivery_ik_known)
         finally:
             self._ik_s += time.perf_counter() - t0
 
-    def _choose(self, task: HandoverTask, q_home: np.ndarray, flips: tuple[bool, ...] = (False, True)) -> KeyPoses:
+    def _choose(self, task: HandoverTask, q_home: np.ndarray, flips: tuple[bool, ...] = (False, True),
+                delivery_ik_known: bool = False) -> KeyPoses:
         reasons: list[str] = []
         self._past_pick = False
         try:
             for flip in flips:
-                keys = self._choose_variant(task, q_home, flip, reasons)
+                keys = self._choose_variant(task, q_home, flip, reasons, delivery_ik_known=delivery_ik_known)
                 if keys is not None:
                     return keys
         except BaseException:
@@ -497,7 +512,7 @@ class HandoverRunner:
         out = []
         try:
             for flip in (False, True):
-                T_og = task.T_object_grasp @ (make_T(rot_z(np.pi)) if flip else np.eye(4))
+                T_og = grasp_variant(task.T_object_grasp, flip)
                 opening = grasp_width(task.vertices, task.faces, T_og, self.lab.gripper.max_opening_m)
                 if opening > self.lab.gripper.max_opening_m:
                     out.append(True)
@@ -527,14 +542,14 @@ class HandoverRunner:
             self._reset_hold()
 
     def _choose_variant(self, task: HandoverTask, q_home: np.ndarray, flip: bool, reasons: list[str],
-                        pick_only: bool = False) -> KeyPoses | bool | None:
+                        pick_only: bool = False, delivery_ik_known: bool = False) -> KeyPoses | bool | None:
         """Key poses for the grasp (or its twin turned about the approach axis), or None with a reason
         (`pick_only`: True once the pick's poses and straight moves are found)."""
         h, tgt = self.h, task.target
         n = -np.asarray(tgt.approach_direction_world, float)  # palm normal after the roll policy
         clear = h.min_hand_clearance_m + PLANNING_MARGIN_M
         tag = "flipped " if flip else ""
-        T_og = task.T_object_grasp @ (make_T(rot_z(np.pi)) if flip else np.eye(4))
+        T_og = grasp_variant(task.T_object_grasp, flip)
         opening = grasp_width(task.vertices, task.faces, T_og, self.lab.gripper.max_opening_m)
         if opening > self.lab.gripper.max_opening_m:
             raise HandoverFailure("pick", f"object is {opening:.3f} m wide at the grasp, wider than the gripper opens")
@@ -558,13 +573,15 @@ class HandoverRunner:
                 return None
             if pick_only:
                 return True
-            self._set_held(task, T_grasp_object)
-            self._set_opening(opening)
-            if not self._any_valid_ik(T_del, 0.0, touch=True):
+            if not delivery_ik_known:
+                self._set_held(task, T_grasp_object)
+                self._set_opening(opening)
+                ok = self._any_valid_ik(T_del, 0.0, touch=True)
                 self._reset_hold()
-                reasons.append(f"{tag}delivery: no collision-free IK with a straight final approach")
-                return None
-            return self._deliver_from(task, flip, opening, found, T_del, n, clear, tag, reasons)
+                if not ok:
+                    reasons.append(f"{tag}delivery: no collision-free IK with a straight final approach")
+                    return None
+            return self._deliver_from(task, flip, T_og, opening, found, T_del, n, clear, tag, reasons)
         pre = ik_all(self._flange(T_pre), self.limits, q_home)
         pre = [q for q, ok in zip(pre, self._valid_many(np.array(pre), clear) if pre else []) if ok]
         if not pre:
@@ -577,7 +594,7 @@ class HandoverRunner:
         self._set_opening(opening)
         lifts = [x for x in lifts if self._any_valid_ik(x[2], clear)] if pick_ok else []
         lift_ok = bool(lifts)
-        del_ok = lift_ok and (pick_only or self._any_valid_ik(T_del, 0.0, touch=True))
+        del_ok = lift_ok and (pick_only or delivery_ik_known or self._any_valid_ik(T_del, 0.0, touch=True))
         self._reset_hold()
         if not lift_ok:
             reasons.append(f"{tag}pick: no straight approach and lift free of collisions")
@@ -605,13 +622,12 @@ class HandoverRunner:
             return None
         if pick_only:
             return True
-        return self._deliver_from(task, flip, opening, found, T_del, n, clear, tag, reasons)
+        return self._deliver_from(task, flip, T_og, opening, found, T_del, n, clear, tag, reasons)
 
-    def _deliver_from(self, task: HandoverTask, flip: bool, opening: float, found: tuple, T_del: np.ndarray,
-                      n: np.ndarray, clear: float, tag: str, reasons: list[str]) -> KeyPoses | None:
+    def _deliver_from(self, task: HandoverTask, flip: bool, T_og: np.ndarray, opening: float, found: tuple,
+                      T_del: np.ndarray, n: np.ndarray, clear: float, tag: str, reasons: list[str]) -> KeyPoses | None:
         """The delivery half of the key-pose search from a found pick `(q_pre, q_grasp, q_lift, lift)`."""
         h = self.h
-        T_og = task.T_object_grasp @ (make_T(rot_z(np.pi)) if flip else np.eye(4))
         self._past_pick = True
         self._set_held(task, inv_T(T_og))
         self._set_opening(opening)
@@ -756,7 +772,7 @@ class HandoverRunner:
         h, task = self.h, t.task
         ik0 = self._ik_s
         t.keys = keys = self.choose_key_poses(task, t.q_home)
-        T_og = task.T_object_grasp @ (make_T(rot_z(np.pi)) if keys.flipped_grasp else np.eye(4))
+        T_og = grasp_variant(task.T_object_grasp, keys.flipped_grasp)
         t.T_grasp_object = inv_T(T_og)
         t.T_pick_b = self.T_bw @ task.T_world_object_pick @ T_og
         lift = keys.lift_world_m if keys.lift_world_m is not None else (0.0, 0.0, h.lift_height_m)

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pipeline.delivery.frames import inv_T, make_T, rot_z
+from pipeline.delivery.frames import inv_T, make_T
 
 
 _UNKNOWN = object()  # not followed yet
@@ -58,17 +58,7 @@ def _checked(Q: np.ndarray) -> np.ndarray:
 def _variant_key(runner, task, flip: bool, q_home: np.ndarray) -> tuple:
     from pipeline.robot.execution import mesh_key
 
-    lab_key = getattr(runner, "_pick_test_lab_key", None)
-    if lab_key is None:  # the lab's settings (clearances, distances, limits), hashed once per runner
-        import hashlib
-
-        lab_key = runner._pick_test_lab_key = hashlib.sha1(runner.lab.model_dump_json().encode()).digest()
-    meshes = runner.__dict__.setdefault("_pick_test_mesh_keys", {})  # id -> (arrays kept alive, key)
-    hit = meshes.get((id(task.vertices), id(task.faces)))
-    if hit is None or hit[0] is not task.vertices or hit[1] is not task.faces:
-        hit = meshes[(id(task.vertices), id(task.faces))] = (task.vertices, task.faces,
-                                                             mesh_key(task.vertices, task.faces))
-    return (runner.scene.static_key(), lab_key, hit[2],
+    return (runner.scene.static_key(), runner.lab_key, mesh_key(task.vertices, task.faces),
             np.ascontiguousarray(task.T_world_object_pick, float).tobytes(),
             np.ascontiguousarray(task.T_object_grasp, float).tobytes(), flip,
             np.ascontiguousarray(q_home, float).tobytes())
@@ -101,7 +91,7 @@ def _clear(runner) -> float:
 
 def _variant(runner, task, flip: bool, q_home: np.ndarray, compute: bool = True) -> _Variant | None:
     """One variant's pre-grasp branches (remembered); None when not known and `compute` is False."""
-    from pipeline.robot.execution import grasp_width
+    from pipeline.robot.execution import grasp_variant, grasp_width
     from pipeline.robot.kinematics import ik_all
 
     key = _variant_key(runner, task, flip, q_home)
@@ -112,7 +102,7 @@ def _variant(runner, task, flip: bool, q_home: np.ndarray, compute: bool = True)
     if not compute:
         return None
     clear = _clear(runner)
-    T_og = task.T_object_grasp @ (make_T(rot_z(np.pi)) if flip else np.eye(4))
+    T_og = grasp_variant(task.T_object_grasp, flip)
     opening = grasp_width(task.vertices, task.faces, T_og, runner.lab.gripper.max_opening_m)
     pre: list[np.ndarray] = []
     pick_ik = False

@@ -133,7 +133,7 @@ class ReachChecker:
             flips = tuple(f for f, ok in zip((False, True), self.runner.delivery_ik_possible(task)) if ok)
             if not flips:
                 return False, DELIVERY_IK_REASON, False
-            self.runner.choose_key_poses(task, self.home, flips)
+            self.runner.choose_key_poses(task, self.home, flips, delivery_ik_known=True)
             return True, None, True
         except HandoverFailure as e:
             return False, str(e), e.past_pick
@@ -160,12 +160,11 @@ def pickable(lab, scene: CollisionScene, T_world_object_pick: np.ndarray, T_obje
     pre-grasp and the grasp. The receiver's hand only adds obstacles, so a candidate False
     here fails the runner's key-pose search for any receiver and delivery: masking it out
     changes no choice, but spares the per-trial checks and their budget. The IK of every
-    candidate is solved and checked in one batch; the
-    answer is remembered per lab, resting pose and candidate set.
+    candidate is solved and checked in one batch; the answer is remembered per lab,
+    resting pose and candidate set.
     """
-    from pipeline.delivery.frames import make_T, rot_z
+    from pipeline.delivery.frames import inv_T, make_T, rot_z
     from pipeline.robot.execution import HandoverRunner
-    from pipeline.delivery.frames import inv_T
     from pipeline.robot.ik_batch import ik_wrapped_many
 
     T = np.asarray(T_object_grasp, float).reshape(-1, 4, 4)
