@@ -77,14 +77,26 @@ def _wrap_into(q: np.ndarray, limits: JointLimits, reference: np.ndarray) -> np.
     return w[0] if ok[0] else None
 
 
+def _turn_range(S: np.ndarray, limits: JointLimits) -> tuple[np.ndarray, np.ndarray]:
+    """Per joint angle of S (..., 6), the whole turns k of -2..2 that keep S + 2 pi k inside the
+    limits: an interval [k_lo, k_hi] (empty where k_lo > k_hi)."""
+    two_pi = 2 * np.pi
+    k_lo = np.maximum(np.ceil((limits.lower - 1e-9 - S) / two_pi), _TURNS[0] / two_pi)
+    k_hi = np.minimum(np.floor((limits.upper + 1e-9 - S) / two_pi), _TURNS[-1] / two_pi)
+    return k_lo, k_hi
+
+
+def _nearest_turn(S: np.ndarray, reference: np.ndarray, k_lo: np.ndarray, k_hi: np.ndarray) -> np.ndarray:
+    """S wrapped, joint by joint, to the inside turn nearest the reference: the turn nearest it,
+    clipped to the inside interval (the distance is convex in the turn)."""
+    two_pi = 2 * np.pi
+    return S + two_pi * np.clip(np.round((reference - S) / two_pi), k_lo, k_hi)
+
+
 def _wrap_many(S: np.ndarray, limits: JointLimits, reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """`_wrap_into` for solutions S (k, 6): wrapped solutions (k, 6) and which are possible (k,)."""
-    cands = S[:, :, None] + _TURNS  # (k, 6, 5)
-    inside = (cands >= limits.lower[:, None] - 1e-9) & (cands <= limits.upper[:, None] + 1e-9)
-    dist = np.where(inside, np.abs(cands - reference[:, None]), np.inf)
-    pick = np.argmin(dist, axis=2)
-    W = np.take_along_axis(cands, pick[:, :, None], axis=2)[:, :, 0]
-    return W, inside.any(axis=2).all(axis=1)
+    k_lo, k_hi = _turn_range(S, limits)
+    return _nearest_turn(S, reference, k_lo, k_hi), np.all(k_lo <= k_hi, axis=1)
 
 
 def _raw_ik(T: np.ndarray) -> np.ndarray:
@@ -236,23 +248,17 @@ def _follow_branches(q0: np.ndarray, poses: np.ndarray, limits: JointLimits, max
     S = ik_many(poses[1:])  # (n, 8, 6), NaN where a branch does not exist
     if n == 0 or not np.all(np.any(np.all(np.isfinite(S), axis=2), axis=1)):
         return None
-    lo, hi = limits.lower - 1e-9, limits.upper + 1e-9
     finite = np.all(np.isfinite(S), axis=2)
     S0 = np.where(finite[..., None], S, 0.0)
-    two_pi = 2 * np.pi
-    # per branch and joint, the whole turns k (of -2..2) that keep it inside the limits: an interval
-    k_lo = np.maximum(np.ceil((lo - S0) / two_pi), _TURNS[0] / two_pi)
-    k_hi = np.minimum(np.floor((hi - S0) / two_pi), _TURNS[-1] / two_pi)
+    k_lo, k_hi = _turn_range(S0, limits)
     fits = np.all(k_lo <= k_hi, axis=2) & finite  # (n, m)
 
     def choose(prev: np.ndarray, verify: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """Per sample k, the rule's choice after prev[k] (n, 6), and whether there is one.
 
-        Each branch is wrapped to the inside turn nearest prev (the turn nearest prev,
-        clipped to the interval of inside turns: the distance is convex in the turn);
-        `verify` checks by FK the branch chosen, and where it fails, every branch."""
-        k = np.clip(np.round((prev[:, None] - S0) / two_pi), k_lo, k_hi)
-        W = S0 + two_pi * k  # (n, m, 6)
+        Each branch is wrapped to the inside turn nearest prev (`_nearest_turn`); `verify`
+        checks by FK the branch chosen, and where it fails, every branch."""
+        W = _nearest_turn(S0, prev[:, None], k_lo, k_hi)  # (n, m, 6)
         d2 = np.where(fits, np.sum((W - prev[:, None]) ** 2, axis=2), np.inf)
         best = np.argmin(d2, axis=1)
         rows = np.arange(n)
